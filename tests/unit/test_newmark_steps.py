@@ -36,11 +36,11 @@ class Hardening:
 
 @pytest.mark.verification
 def test_step_is_cut_and_recovers_when_newton_is_too_slow():
-    """Strongly nonlinear (a = 0.2): 3 Newton iterations are not enough for every step of
-    h = 0.02; cut steps recover. Their result agrees with a 64x finer run to the O(h^2)
+    """Strongly nonlinear (a = 0.2): 2 full-Newton iterations are not enough for every step
+    of h = 0.02 (measured: 8 cuts over 10 steps; 3 iterations need none); cut steps recover. Their result agrees with a 64x finer run to the O(h^2)
     error of h = 0.02 here (~2e-2 at t = 0.2; measured 1.9e-2)."""
     sys_ = Hardening(a=0.2)
-    opts = NewmarkOptions(max_iter=3, rtol=1e-10)
+    opts = NewmarkOptions(max_iter=2, rtol=1e-10)
     steps = list(integrate(sys_, 0.0, np.array([1.0]), np.array([0.0]), 0.02, 10, opts))
     assert sum(st.cuts for st in steps) > 0
     fine = list(integrate(sys_, 0.0, np.array([1.0]), np.array([0.0]), 0.02 / 64, 640,

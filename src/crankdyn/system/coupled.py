@@ -30,166 +30,34 @@ by virtual work: the slope's conjugate force is ``(M_y, -M_x)``.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
-from typing import Protocol, runtime_checkable
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from crankdyn.block.stiffness import Block, block_rotation, reaction_directions, rotation_rate
 from crankdyn.errors import ConfigError
+from crankdyn.system.equilibrium import equilibrium
+from crankdyn.system.loading import LoadHistory, torsional_boundary
+from crankdyn.system.supports import (
+    _CONJ,
+    BearingModel,
+    LinearBearing,
+    point_map,
+    station_map,
+)
 
-#: Map (F_x, F_y, M_x, M_y) -> forces conjugate to (e_x, e_y, s_x, s_y).
-_CONJ = np.array([[1.0, 0, 0, 0], [0, 1.0, 0, 0], [0, 0, 0, 1.0], [0, 0, -1.0, 0]])
-_CONJ_INV = _CONJ.T  # a rotation of the moment pair: the inverse is the transpose
-
-
-@runtime_checkable
-class BearingModel(Protocol):
-    """A bearing as the coupled system sees it (fixed frame, SI).
-
-    ``evaluate(z, z_dot, omega)`` returns ``f = (F_x, F_y, M_x, M_y)`` of the oil on the
-    journal and the Jacobians ``df/dz`` and ``df/dz_dot`` (4x4, note: the derivative, i.e.
-    minus DESIGN.md's ``K``/``C``), for ``z = (e_x, e_y, s_x, s_y)`` and journal speed
-    ``omega`` [rad/s]. Optional ``diagnostics(z, z_dot, omega) -> dict`` with any of
-    ``min_film, min_film_angle, max_pressure, friction_power, oil_flow``.
-    """
-
-    def evaluate(self, z: np.ndarray, z_dot: np.ndarray,
-                 omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Force/moment and Jacobians."""
-        ...
-
-
-@dataclass(frozen=True, eq=False)
-class LinearBearing:
-    """Linear spring–damper bearing: ``f = -(K z + C z_dot)`` (DESIGN.md sign convention).
-
-    Parameters
-    ----------
-    stiffness, damping
-        4x4 matrices on ``(e_x, e_y, s_x, s_y)`` [N/m, N/rad ...] acting as forces conjugate
-        to those DOF, i.e. ``(F_x, F_y, M_y, -M_x) = -(K z + C z_dot)``.
-    """
-
-    stiffness: np.ndarray
-    damping: np.ndarray = field(default_factory=lambda: np.zeros((4, 4)))
-
-    def __post_init__(self) -> None:
-        for name in ("stiffness", "damping"):
-            mat = np.array(getattr(self, name), dtype=float)
-            if mat.shape != (4, 4) or not np.all(np.isfinite(mat)):
-                raise ConfigError(f"bearing.{name}",
-                                  f"must be a finite 4x4 matrix, got {mat.shape}")
-            mat.setflags(write=False)
-            object.__setattr__(self, name, mat)
-
-    @classmethod
-    def isotropic(cls, k: float, span: float, c: float = 0.0) -> LinearBearing:
-        """Springs ``k/6, 2k/3, k/6`` (CRANKSYM Fig. 3b): translation ``k``, tilt ``k L^2/12``."""
-        if k <= 0 or span <= 0 or c < 0:
-            raise ConfigError("bearing", f"needs k > 0, span > 0, c >= 0; got {k}, {span}, {c}")
-        d = np.array([1.0, 1.0, span**2 / 12, span**2 / 12])
-        return cls(stiffness=np.diag(k * d), damping=np.diag(c * d))
-
-    def evaluate(self, z, z_dot, omega):
-        """See :class:`BearingModel`."""
-        f = -_CONJ_INV @ (self.stiffness @ z + self.damping @ z_dot)
-        return f, -_CONJ_INV @ self.stiffness, -_CONJ_INV @ self.damping
-
-
-def station_map(span: float) -> np.ndarray:
-    """4x6 ``B``: point displacements (l, m, r) x (x, y) -> ``(e_x, e_y, s_x, s_y)``."""
-    B = np.zeros((4, 6))
-    B[0, 2] = B[1, 3] = 1.0
-    B[2, 4], B[2, 0] = 1.0 / span, -1.0 / span
-    B[3, 5], B[3, 1] = 1.0 / span, -1.0 / span
-    return B
-
-
-def point_map(n_q: int, indices: np.ndarray) -> np.ndarray:
-    """Selection matrix ``P (6 n_b, n_q)`` from retained-DOF indices.
-
-    Parameters
-    ----------
-    n_q
-        Number of reduced coordinates.
-    indices
-        ``(n_b, 3, 2)`` index into ``q`` of (x, y) at the left, middle and right point of
-        every bearing (rotating frame).
-    """
-    idx = np.asarray(indices)
-    if idx.ndim != 3 or idx.shape[1:] != (3, 2) or idx.min() < 0 or idx.max() >= n_q:
-        raise ConfigError("system.points", f"need (n_b, 3, 2) indices in [0, {n_q}), "
-                          f"got shape {idx.shape}")
-    P = np.zeros((idx.size, n_q))
-    P[np.arange(idx.size), idx.ravel()] = 1.0
-    return P
-
-
-@dataclass(frozen=True, eq=False)
-class LoadHistory:
-    """External load on ``q`` over the cycle, periodic in crank angle, rotating frame.
-
-    Parameters
-    ----------
-    angles
-        Increasing crank angles [rad] within one period.
-    values
-        ``(len(angles), n_q)`` load vectors [N, N m].
-    period
-        Period [rad], ``4 pi`` for a four-stroke engine.
-    constant
-        A constant part, e.g. the centrifugal load ``m r omega^2`` (rotating frame).
-    """
-
-    angles: np.ndarray
-    values: np.ndarray
-    period: float = 4 * np.pi
-    constant: np.ndarray | None = None
-
-    def __post_init__(self) -> None:
-        a = np.array(self.angles, dtype=float)
-        v = np.array(self.values, dtype=float)
-        if a.ndim != 1 or v.ndim != 2 or v.shape[0] != a.size or a.size < 1:
-            raise ConfigError("loads", f"values must be (n_angles, n_q), got {v.shape}")
-        if np.any(np.diff(a) <= 0) or a[-1] - a[0] >= self.period or not np.all(np.isfinite(v)):
-            raise ConfigError("loads.angles", "must increase within one period; values finite")
-        for arr in (a, v):
-            arr.setflags(write=False)
-        object.__setattr__(self, "angles", a)
-        object.__setattr__(self, "values", v)
-
-    def __call__(self, theta: float) -> np.ndarray:
-        """Load at crank angle ``theta`` [rad]."""
-        a = np.concatenate([self.angles, [self.angles[0] + self.period]])
-        th = a[0] + np.mod(theta - a[0], self.period)
-        j = int(np.clip(np.searchsorted(a, th, side="right") - 1, 0, a.size - 2))
-        w = (th - a[j]) / (a[j + 1] - a[j])
-        v1 = self.values[(j + 1) % self.values.shape[0]]
-        out = (1 - w) * self.values[j] + w * v1
-        return out if self.constant is None else out + self.constant
-
-
-def torsional_boundary(K: np.ndarray, C: np.ndarray, flywheel: np.ndarray,
-                       spring: float = 0.0, damper: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-    """Add the flywheel torsional boundary condition (CRANKSYM §6).
-
-    Parameters
-    ----------
-    K, C
-        Reduced stiffness and damping (not changed).
-    flywheel
-        Row ``g`` with flywheel twist ``= g @ q`` (a unit vector for a retained DOF).
-    spring
-        Torsional spring to ground [N m/rad] (manual transmission, dynamometer).
-    damper
-        Torsional damper to ground [N m s/rad] (torque converter).
-    """
-    if spring < 0 or damper < 0 or spring + damper <= 0:
-        raise ConfigError("operating.flywheel", "needs spring >= 0, damper >= 0, not both 0")
-    g = np.asarray(flywheel, dtype=float).ravel()
-    return np.asarray(K) + spring * np.outer(g, g), np.asarray(C) + damper * np.outer(g, g)
+__all__ = [
+    "BearingModel",
+    "CoupledSystem",
+    "LinearBearing",
+    "LoadHistory",
+    "Snapshot",
+    "equilibrium",
+    "point_map",
+    "station_map",
+    "torsional_boundary",
+]
 
 
 @dataclass(frozen=True)
@@ -448,63 +316,4 @@ class CoupledSystem:
         x = np.zeros(self.n)
         if not self.block.rigid:
             x[self.n_q:] = self._offsets(self.theta0)[0]
-        return x
-
-
-def equilibrium(system: CoupledSystem, t: float = 0.0, x0: np.ndarray | None = None,
-                rtol: float = 1e-10, max_iter: int = 40,
-                ramp: Sequence[float] = (0.25, 0.5, 0.75, 1.0)) -> np.ndarray:
-    """Static equilibrium ``g(t, x, 0) = 0`` (no inertia, rotating-frame rates zero).
-
-    Newton–Raphson with step halving; if the full load fails from ``x0`` it is applied
-    in the fractions ``ramp``. Used for initial conditions and static reference loads.
-
-    Raises
-    ------
-    SolverError
-        If no fraction of the ramp converges.
-    """
-    from crankdyn.errors import CrankdynError, SolverError
-
-    def solve(sys_: CoupledSystem, x: np.ndarray) -> np.ndarray:
-        zero = np.zeros(sys_.n)
-        res = np.inf
-        for _ in range(max_iter):
-            try:
-                g, Ku, _ = sys_.forces(t, x, zero)
-            except CrankdynError as exc:
-                raise SolverError(f"static equilibrium left the valid range: {exc}",
-                                  angle=sys_.angle(t)) from exc
-            scale = np.linalg.norm(sys_.load_scale * np.asarray(sys_.load(sys_.theta0 +
-                                   sys_.omega * t))) + 1e-30
-            res = float(np.linalg.norm(g) / scale)
-            if res <= rtol:
-                return x
-            try:
-                dx = np.linalg.solve(Ku, -g)
-            except np.linalg.LinAlgError as exc:
-                raise SolverError("singular static stiffness (is every rigid-body motion "
-                                  "supported?)", angle=sys_.angle(t)) from exc
-            lam = 1.0
-            for _ in range(12):
-                try:
-                    g_try = sys_.forces(t, x + lam * dx, zero)[0]
-                    if np.all(np.isfinite(g_try)) and np.linalg.norm(g_try) < np.linalg.norm(g):
-                        break
-                except CrankdynError:
-                    pass
-                lam *= 0.5
-            else:
-                raise SolverError("static equilibrium: no descent along the Newton step",
-                                  angle=sys_.angle(t), residual=res)
-            x = x + lam * dx
-        raise SolverError("static equilibrium did not converge", angle=sys_.angle(t),
-                          residual=res)
-
-    x = system.initial_guess() if x0 is None else np.array(x0, dtype=float)
-    try:
-        return solve(system, x)
-    except SolverError:
-        for frac in ramp:
-            x = solve(replace(system, load_scale=system.load_scale * frac), x)
         return x

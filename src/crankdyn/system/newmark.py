@@ -112,6 +112,8 @@ class State:
     v: np.ndarray
     a: np.ndarray
     g: np.ndarray
+    u_prev: np.ndarray | None = None  # displacements one step back (BDF2 of massless rows)
+    h_prev: float | None = None       # size of the step that led here
 
 
 @dataclass(frozen=True)
@@ -204,6 +206,30 @@ def _factor(J: np.ndarray, rel: float, r: np.ndarray):
     return lu
 
 
+def _velocity_rule(s: State, h: float, gamma: float, beta: float,
+                   massless: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-row ``c_v``, ``v_hist`` with ``v_{n+1} = c_v (u_{n+1} - u_n) + v_hist``.
+
+    Rows with mass: Newmark, ``c_v = gamma / (beta h)``. Massless rows (block and film
+    unknowns: a first-order, damper-like subsystem) would ring under Newmark's velocity
+    update (amplification -(1 - gamma/beta) ~ -1 per step: the velocity alternates in sign and
+    the film's squeeze term with it), so they take the L-stable, second-order variable-step
+    BDF2 derivative ``v = [(1+2w)/(1+w) u_{n+1} - (1+w) u_n + w^2/(1+w) u_{n-1}] / h``,
+    ``w = h / h_{n-1}`` (backward Euler on a first step without history).
+    """
+    c_v = np.full(s.u.shape, gamma / (beta * h))
+    v_hist = s.v * (1.0 - gamma / beta) + h * s.a * (1.0 - 0.5 * gamma / beta)
+    if not massless.any():
+        return c_v, v_hist
+    if s.u_prev is None or not s.h_prev:
+        c_v[massless], v_hist[massless] = 1.0 / h, 0.0
+        return c_v, v_hist
+    w = h / s.h_prev
+    c_v[massless] = (1.0 + 2.0 * w) / ((1.0 + w) * h)
+    v_hist[massless] = (w * w / ((1.0 + w) * h)) * (s.u_prev - s.u)[massless]
+    return c_v, v_hist
+
+
 def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
               cache: dict | None = None) -> tuple[State, int, float]:
     """One HHT/Newmark step of size ``h`` from ``s``; Newton on ``u_{n+1}``.
@@ -215,14 +241,16 @@ def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
     """
     M = np.asarray(system.mass_matrix, float)
     al, ga, be = opt.alpha, opt.gamma, opt.beta
-    c_a, c_v = 1.0 / (be * h * h), ga / (be * h)
+    c_a = 1.0 / (be * h * h)
+    massless = ~np.any(M != 0.0, axis=1)
+    c_v, v_hist = _velocity_rule(s, h, ga, be, massless)   # v = c_v * (u - u_n) + v_hist
     a_hist = -s.v / (be * h) - (0.5 / be - 1.0) * s.a      # a = c_a (u - u_n) + a_hist
-    v_hist = s.v * (1.0 - ga / be) + h * s.a * (1.0 - 0.5 * ga / be)  # v = c_v du + v_hist
+    a_hist[massless] = 0.0
     t1 = s.t + h
     u_step = np.linalg.norm(h * s.v) + np.linalg.norm(0.5 * h * h * s.a)
 
     def residual(u):
-        a, v = c_a * (u - s.u) + a_hist, c_v * (u - s.u) + v_hist
+        a, v = np.where(massless, 0.0, c_a * (u - s.u)) + a_hist, c_v * (u - s.u) + v_hist
         g, Ku, Cv = _evaluate(system, t1, u, v)
         with np.errstate(over="ignore", invalid="ignore"):
             r = M @ a + (1.0 + al) * g - al * s.g
@@ -233,7 +261,7 @@ def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
             raise _StepFailed("non-finite residual", None, None)
         return a, v, g, Ku, Cv, r, rel
 
-    u = s.u + h * s.v + 0.5 * h * h * s.a                  # predictor
+    u = s.u + h * s.v + np.where(massless, 0.0, 0.5 * h * h * s.a)   # predictor
     a, v, g, Ku, Cv, r, rel = residual(u)
     lu = None
     if cache and abs(cache["h"] - h) <= 1e-9 * h:
@@ -245,11 +273,12 @@ def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
         at_round_off = last_du <= 64 * np.finfo(float).eps * (np.linalg.norm(u) + 1e-300)
         if rel <= opt.rtol or (it > 0 and (at_round_off or (last_du <= opt.utol * u_scale
                                                           and rel <= 1e3 * opt.rtol))):
-            return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g)), it, rel
+            return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g),
+                         u_prev=s.u, h_prev=h), it, rel
         if it == opt.max_iter:
             break
         if lu is None:
-            lu = _factor(c_a * M + (1.0 + al) * (Ku + c_v * Cv), rel, r)
+            lu = _factor(c_a * M + (1.0 + al) * (Ku + Cv * c_v[None, :]), rel, r)
             fresh = True
             if cache is not None:
                 cache.update(h=h, lu=lu)
@@ -271,6 +300,9 @@ def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
         last_du = float(np.linalg.norm(du))
         u = u + du
         a, v, g, Ku, Cv, r, rel = trial
+        if cache is None:
+            lu = None                    # full Newton: the new iterate's tangent next time
+        fresh = False
     raise _StepFailed(f"Newton did not converge in {opt.max_iter} iterations", rel, r)
 
 
