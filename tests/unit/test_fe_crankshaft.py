@@ -218,3 +218,19 @@ def test_web_stiffness_factor_stiffens_only_the_webs():
     others = np.setdiff1d(np.arange(soft.n_dof), web_dofs)
     assert_allclose(change[np.ix_(others, others)], 0.0, atol=0)
     assert np.abs(change).max() > 0.1 * np.abs(soft.stiffness).max()
+
+
+def test_moved_names_stay_importable_from_the_old_modules():
+    # fe/crank_webs.py, fe/solid_mesh.py and fe/solid_ties.py hold code moved out of
+    # fe/crankshaft.py and fe/solid.py: the old modules re-export the public names
+    from crankdyn.fe import crank_webs, crankshaft
+
+    for name in ("OffsetBeam", "offset_beam_stiffness", "STUB_FLEXIBLE"):
+        assert getattr(crankshaft, name) is getattr(crank_webs, name)
+    assert set(crankshaft.__all__) <= set(dir(crankshaft))
+    pytest.importorskip("gmsh")
+    from crankdyn.fe import solid, solid_mesh, solid_ties
+
+    assert solid.mesh_geometry is solid_mesh.mesh_geometry
+    assert solid.PENALTY == solid_ties.PENALTY
+    assert set(solid.__all__) <= set(dir(solid))

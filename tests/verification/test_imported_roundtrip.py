@@ -101,15 +101,19 @@ def test_build_imported_crankshaft_from_model_spec(beam, tmp_path, fmt):
     from types import SimpleNamespace
 
     pytest.importorskip("pyNastran")
-    paths = imported.export_structure(beam, tmp_path, op4=(fmt == "op4"))
-    files = (paths["op4"], paths["op4"]) if fmt == "op4" else (paths["mass"], paths["stiffness"])
+    paths = imported.export_structure(beam, tmp_path, op4=(fmt == "op4"), dmig=(fmt == "dmig"))
+    one = paths.get("op4", paths.get("dmig"))
+    files = (one, one) if one is not None else (paths["mass"], paths["stiffness"])
     spec = SimpleNamespace(format=fmt, mass_file=files[0], stiffness_file=files[1],
                            dof_map_file=paths["nodes"])
     model = SimpleNamespace(crankshaft=SimpleNamespace(imported=spec))
-    if fmt == "dmig":
-        with pytest.raises(ConfigError, match="'dmig' is not implemented"):
-            imported.build_imported_crankshaft(model)
-        return
     back = imported.build_imported_crankshaft(model)
-    assert abs(back.mass - beam.mass).max() == 0.0
-    assert abs(back.stiffness - beam.stiffness).max() == 0.0
+    # DMIG: 10-11 significant digits, so the terms agree to the format's round-off 5e-10
+    # (nastran_dmig module docstring); Matrix Market and OP4 carry every bit
+    tol = 5e-10 if fmt == "dmig" else 0.0
+    assert back.meta["format"] == fmt
+    for a, b in ((back.mass, beam.mass), (back.stiffness, beam.stiffness)):
+        assert abs(a - b).max() <= tol * abs(b).max()
+    with pytest.raises(ConfigError, match="must be 'matrix-market', 'op4' or 'dmig'"):
+        imported.build_imported_crankshaft(SimpleNamespace(crankshaft=SimpleNamespace(
+            imported=SimpleNamespace(**{**vars(spec), "format": "nastran"}))))

@@ -142,3 +142,46 @@ def test_solid_ritz2_frequencies_below_2khz(geometry):
     # issue 3 acceptance: 1 % below 2 kHz; needs 40 level-2 vectors (20 give up to 16 % on
     # the default mesh)
     assert np.all(np.abs(f_red[: below.sum()] / f_full[below] - 1.0) <= 0.01)
+
+
+@pytest.fixture(scope="module")
+def split_geometry(geometry):
+    import dataclasses
+
+    throws = tuple(dataclasses.replace(t, split_angle=30.0) for t in geometry.throws)
+    return dataclasses.replace(geometry, throws=throws)
+
+
+def test_split_pins_match_the_beam_points_and_mass(split_geometry):
+    from crankdyn.fe.crankshaft import structure_from_geometry
+
+    split = solid.build_solid(split_geometry, mesh_size=0.04, elements_per_circle=5)
+    beam = structure_from_geometry(split_geometry)
+    names = {f"pin{j}{h}" for j in (1, 2, 3) for h in "ab"}
+    assert names <= set(split.node_sets) and not {"pin1", "pin2", "pin3"} & set(split.node_sets)
+    for name in sorted(names):
+        # the half-pins' centres, as in the beam model (exact: same formulas)
+        assert_allclose(split.coords[split.node(name)], beam.coords[beam.node(name)],
+                        atol=1e-15)
+        assert split.dofs(split.node(name)).size == 6
+    # half-pin a at angle - 15 deg, half-pin b at + 15 deg (throw 1: angle -30 deg):
+    # centres 2 r sin(15 deg) apart in the xy plane
+    a, b = (split.coords[split.node(n), :2] for n in ("pin1a", "pin1b"))
+    r = split_geometry.throws[0].radius
+    assert_allclose(np.linalg.norm(a - b), 2 * r * np.sin(np.radians(15.0)), rtol=1e-12)
+    R = rigid_body_modes(split)
+    # same tolerance and reason as test_solid_mass_matches_geometry (the split pin keeps
+    # the pin's volume); the ties stay exact rigid-body constraints
+    MR = R.T @ (split.mass @ R)
+    assert_allclose(MR[0, 0], sum(part_masses(split_geometry).values()), rtol=0.06)
+    assert np.abs(split.stiffness @ R).max() < 1e-12 * np.abs(split.stiffness).max()
+
+
+def test_split_pins_that_do_not_overlap_raise(geometry):
+    import dataclasses
+
+    # offset 2 r sin(split / 2) >= pin diameter: r = 42 mm, d = 57 mm -> split > 85.5 deg
+    throws = (dataclasses.replace(geometry.throws[0], split_angle=90.0), *geometry.throws[1:])
+    with pytest.raises(ConfigError, match=r"throws\[0\]\.split_angle: the half-pins do not "
+                                          r"overlap"):
+        solid.build_solid(dataclasses.replace(geometry, throws=throws), mesh_size=0.04)

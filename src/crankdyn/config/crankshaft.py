@@ -8,6 +8,7 @@ from the gap between two journals and the pin length, so no length is given twic
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Literal
 
 from pydantic import Field, model_validator
@@ -138,13 +139,38 @@ class ThrowSpec(Spec):
         return self
 
 
+_NASTRAN_NAME = r"^[A-Za-z][A-Za-z0-9]{0,7}$"
+
+
 class ImportedSpec(Spec):
-    """Mass and stiffness from another FE tool, with a CSV naming the DOF of key points."""
+    """Mass and stiffness from another FE tool, with a CSV naming the DOF of key points.
+
+    ``format``: ``"matrix-market"``, ``"op4"`` (Nastran OUTPUT4, ASCII or binary) or
+    ``"dmig"`` (Nastran DMIG entries in a bulk-data / punch file); OP4 and DMIG need the
+    optional extra ``[nastran]``. ``mass_name`` / ``stiffness_name`` name the OP4 / DMIG
+    matrices (default ``MAA`` / ``KAA`` for OP4, ``MAAX`` / ``KAAX`` for DMIG); the mass and
+    stiffness file may be the same. Every file must exist (relative names are relative to the
+    model file).
+    """
 
     format: Literal["matrix-market", "op4", "dmig"] = "matrix-market"
     mass_file: str
     stiffness_file: str
     dof_map_file: str
+    mass_name: str | None = Field(default=None, pattern=_NASTRAN_NAME)
+    stiffness_name: str | None = Field(default=None, pattern=_NASTRAN_NAME)
+
+    @model_validator(mode="after")
+    def _files_exist(self) -> ImportedSpec:
+        if self.format == "matrix-market":
+            for key in ("mass_name", "stiffness_name"):
+                if getattr(self, key) is not None:
+                    raise ConfigError(key, "matrix names are for format 'op4' or 'dmig', "
+                                      "not 'matrix-market'")
+        for key in ("mass_file", "stiffness_file", "dof_map_file"):
+            if not Path(getattr(self, key)).is_file():
+                raise ConfigError(key, f"file not found: {getattr(self, key)}")
+        return self
 
 
 class ProbeSpec(Spec):

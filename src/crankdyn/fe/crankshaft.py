@@ -35,7 +35,8 @@ rear flange lie on the z axis; each throw j has a front web, a crankpin and a re
   web was up to 78 % too soft. The two fractions 0.5 are round values chosen after scans on
   these three examples (best root-zone fraction 0.50 for the V6 and the V12, 0.56 for the
   L5; a stub flexible over 1/2 or 2/3 keeps the torsional modes within 2 %), so they are a
-  calibration of the model, not a derivation.
+  calibration of the model, not a derivation. The web beams are built in
+  :mod:`crankdyn.fe.crank_webs`.
 * ``crankshaft.web_stiffness_factor`` multiplies E and G of the calibrated web (web beams and
   overlap beams; bending, torsion and shear alike, so Poisson's ratio and the shear
   coefficient are kept). Default 1.0 = as calibrated; use it for sensitivity studies or to
@@ -59,7 +60,6 @@ rear flange lie on the z axis; each throw j has a front web, a crankpin and a re
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -77,13 +77,22 @@ from crankdyn.fe.crank_geometry import (
     pin_direction,
     web_plate_factor,
 )
-from crankdyn.fe.lumped import PointMass, rigid_offset
-from crankdyn.fe.sections import Material, Section, circle_overlap
+from crankdyn.fe.crank_webs import (
+    STUB_FLEXIBLE,
+    OffsetBeam,
+    add_overlap,
+    add_stub,
+    add_web,
+    massless,
+    offset_beam_stiffness,
+)
+from crankdyn.fe.lumped import PointMass
+from crankdyn.fe.sections import Material, Section
 from crankdyn.fe.structure import Structure
 
-__all__ = ["CrankGeometry", "OffsetBeam", "ThrowGeometry", "build_beam_mesh", "build_beam_model",
-           "build_crankshaft", "geometry_from_model", "offset_beam_stiffness", "part_masses",
-           "web_plate_factor"]
+__all__ = ["STUB_FLEXIBLE", "CrankGeometry", "OffsetBeam", "ThrowGeometry", "build_beam_mesh",
+           "build_beam_model", "build_crankshaft", "geometry_from_model", "offset_beam_stiffness",
+           "part_masses", "web_plate_factor"]
 
 _EZ = np.array([0.0, 0.0, 1.0])
 
@@ -130,23 +139,6 @@ class _Mesh:
         self.kinds.append(kind)
 
 
-#: Fraction of a journal / pin stub inside a web (face to mid-plane) that is flexible.
-STUB_FLEXIBLE = 0.5
-
-
-def _massless(material: Material) -> Material:
-    return Material(E=material.E, G=material.G, rho=1e-12 * material.rho)
-
-
-def _stub(mesh: _Mesh, face: int, mid: int, section: Section, material: Material) -> None:
-    """Massless stub from a face node into the web's mid-plane node: the journal's / pin's
-    section over the outer ``STUB_FLEXIBLE`` of the way, a rigid link over the rest."""
-    a, b = mesh.coords[face], mesh.coords[mid]
-    points = np.array([a, a + STUB_FLEXIBLE * (b - a)])
-    mesh.links.append(OffsetBeam((face, mid), points, section, _massless(material),
-                                 np.array([1.0, 0.0, 0.0]), "stub"))
-
-
 def _axial_run(mesh: _Mesh, start: int, stations: list[float], h: float, section: Section,
                kind: str, material: Material | None = None) -> dict[float, int]:
     """Axial elements from node ``start`` through every z in ``stations`` (ascending)."""
@@ -169,92 +161,6 @@ def _disk_mass(node: int, disk: Disk, name: str) -> PointMass:
                      (diametral, diametral, disk.polar_inertia), name=name)
 
 
-def _half_disc(node: int, rho: float, width: float, thickness: float, outward: np.ndarray,
-               name: str) -> PointMass:
-    """Half-disc web end beyond a web beam end, CG 4R/(3 pi) outward (module docstring)."""
-    radius = width / 2
-    mass = rho * thickness * math.pi * radius**2 / 2
-    c = 4 * radius / (3 * math.pi)
-    tangent = np.cross(_EZ, outward)
-    in_plane = mass * (radius**2 / 4 + thickness**2 / 12)
-    inertia = (in_plane * np.outer(outward, outward)
-               + (in_plane - mass * c**2) * np.outer(tangent, tangent)
-               + mass * (radius**2 / 2 - c**2) * np.outer(_EZ, _EZ))
-    return PointMass(node, mass, tuple(c * outward), inertia, name=name)
-
-
-def _web(mesh: _Mesh, axis_node: int, pin_point: np.ndarray, throw: ThrowGeometry,
-         thickness: float, geom: CrankGeometry, label: str, journal_diameter: float) -> int:
-    """Radial web from an axis node to a new node at ``pin_point``; returns the pin node."""
-    f = geom.web_stiffness_factor
-    stiff = Material(E=f * geom.material.E, G=f * geom.material.G, rho=1e-12 * geom.material.rho)
-    inert = Material(E=1e-9 * geom.material.E, G=1e-9 * geom.material.G, rho=geom.material.rho)
-    section = beam.rectangular(thickness, throw.web_width)  # b along local y = z (thickness)
-    k = web_plate_factor(throw.radius, journal_diameter, throw.pin_diameter)
-    plate = replace(section, Iz=k * section.Iz, J=k * section.J)  # Iz: out of the web plane
-    nodes = mesh.line(axis_node, pin_point, geom.elements_per_web, plate, f"web.{label}",
-                      stiff, ref=_EZ)
-    for a, b in itertools.pairwise(nodes):
-        mesh.element(a, b, section, f"web.{label}.mass", inert, ref=_EZ)
-    radial = (pin_point - mesh.coords[axis_node]) / throw.radius
-    rho = geom.material.rho
-    mesh.masses.append(_half_disc(axis_node, rho, throw.web_width, thickness, -radial,
-                                  f"web.{label}.journal_end"))
-    mesh.masses.append(_half_disc(nodes[-1], rho, throw.web_width, thickness, radial,
-                                  f"web.{label}.pin_end"))
-    return nodes[-1]
-
-
-@dataclass(frozen=True)
-class OffsetBeam:
-    """A massless beam element between ``points`` whose ends are rigidly offset from
-    ``nodes`` (u_end = u_node + theta_node x (point - node))."""
-
-    nodes: tuple[int, int]
-    points: np.ndarray
-    section: Section
-    material: Material
-    ref: np.ndarray
-    kind: str
-
-
-def _overlap(mesh: _Mesh, geom: CrankGeometry, throw: ThrowGeometry, journal_diameter: float,
-             direction: np.ndarray, a: int, b: int, label: str) -> None:
-    """Overlap beam along z through a web, where the journal and pin sections overlap."""
-    lens = circle_overlap(journal_diameter / 2, throw.pin_diameter / 2, throw.radius)
-    if lens is None:
-        return
-    f = geom.web_stiffness_factor
-    material = Material(E=f * geom.material.E, G=f * geom.material.G, rho=geom.material.rho)
-    centre = lens.centroid * np.asarray(direction)
-    points = np.array([np.r_[centre, mesh.coords[a][2]], np.r_[centre, mesh.coords[b][2]]])
-    radial = np.r_[direction, 0.0]
-    mesh.links.append(OffsetBeam((a, b), points, lens.section(), material, radial,
-                                 f"overlap.{label}"))
-
-
-def offset_beam_stiffness(links: tuple[OffsetBeam, ...], coords: np.ndarray,
-                          n_dof: int) -> sp.csr_matrix:
-    """Global stiffness of the offset beams (6 DOF per node, node-major)."""
-    rows, cols, vals = [], [], []
-    for link in links:
-        rot, length = beam.element_frame(link.points[0], link.points[1], link.ref)
-        k, _ = beam.element_matrices(link.section, link.material, length)
-        T = np.kron(np.eye(4), rot)
-        offset = sp.block_diag([rigid_offset(link.points[end] - coords[node])
-                                for end, node in enumerate(link.nodes)]).toarray()
-        k_nodes = offset.T @ (T.T @ k @ T) @ offset
-        dofs = np.concatenate([6 * n + np.arange(6) for n in link.nodes])
-        rows.append(np.repeat(dofs, 12))
-        cols.append(np.tile(dofs, 12))
-        vals.append(k_nodes.ravel())
-    if not rows:
-        return sp.csr_matrix((n_dof, n_dof))
-    K = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(n_dof, n_dof))
-    return ((K + K.T) * 0.5).tocsr()
-
-
 def _counterweights(mesh: _Mesh, throw: ThrowGeometry, j: int, front: int, rear: int) -> None:
     base = pin_direction(throw.angle)
     for k, cw in enumerate(throw.counterweights):
@@ -274,30 +180,32 @@ def _throw(mesh: _Mesh, geom: CrankGeometry, j: int, journal_end: int) -> int:
     t1, t2 = throw.web_thickness, throw.web_thickness
     z1 = front_j.position + front_j.length / 2 + t1 / 2
     z2 = rear_j.position - rear_j.length / 2 - t2 / 2
-    stub = _massless(geom.material)
+    stub = massless(geom.material)
     journal_section = beam.hollow(front_j.diameter, front_j.bore)
     axis1 = mesh.node(np.array([0.0, 0.0, z1]))
-    _stub(mesh, journal_end, axis1, journal_section, geom.material)
+    add_stub(mesh, journal_end, axis1, journal_section, geom.material)
     pin_section = beam.hollow(throw.pin_diameter, throw.pin_bore)
     half = throw.split_angle / 2
     dir_a, dir_b = pin_direction(throw.angle - half), pin_direction(throw.angle + half)
     r = throw.radius
-    p1 = _web(mesh, axis1, np.r_[r * dir_a, z1], throw, t1, geom, f"{j + 1}.front",
+    p1 = add_web(mesh, axis1, np.r_[r * dir_a, z1], throw, t1, geom, f"{j + 1}.front",
               front_j.diameter)
     z_face1, z_face2 = z1 + t1 / 2, z2 - t2 / 2
     zc = 0.5 * (z_face1 + z_face2)
     n_pin = max(2, geom.elements_per_pin + geom.elements_per_pin % 2)
     if half == 0.0:
         start = mesh.node(np.r_[r * dir_a, z_face1])
-        _stub(mesh, start, p1, pin_section, geom.material)
-        _overlap(mesh, geom, throw, front_j.diameter, dir_a, journal_end, start, f"{j + 1}.front")
+        add_stub(mesh, start, p1, pin_section, geom.material)
+        add_overlap(mesh, geom, throw, front_j.diameter, dir_a, journal_end, start,
+                    f"{j + 1}.front")
         pin = mesh.line(start, np.r_[r * dir_a, z_face2], n_pin, pin_section, f"pin.{j + 1}")
         mesh.sets[f"pin{j + 1}"] = (pin[n_pin // 2],)
         end = pin[-1]
     else:
         start = mesh.node(np.r_[r * dir_a, z_face1])
-        _stub(mesh, start, p1, pin_section, geom.material)
-        _overlap(mesh, geom, throw, front_j.diameter, dir_a, journal_end, start, f"{j + 1}.front")
+        add_stub(mesh, start, p1, pin_section, geom.material)
+        add_overlap(mesh, geom, throw, front_j.diameter, dir_a, journal_end, start,
+                    f"{j + 1}.front")
         pin_a = mesh.line(start, np.r_[r * dir_a, zc], n_pin, pin_section, f"pin.{j + 1}a")
         mid_b = mesh.node(np.r_[r * dir_b, zc])
         mesh.element(pin_a[-1], mid_b, pin_section, "stub", stub, ref=_EZ)
@@ -306,10 +214,10 @@ def _throw(mesh: _Mesh, geom: CrankGeometry, j: int, journal_end: int) -> int:
         mesh.sets[f"pin{j + 1}b"] = (pin_b[n_pin // 2],)
         end = pin_b[-1]
     p2 = mesh.node(np.r_[r * dir_b, z2])
-    _stub(mesh, end, p2, pin_section, geom.material)
+    add_stub(mesh, end, p2, pin_section, geom.material)
     mesh.pending.append((throw, rear_j.diameter, dir_b, end, f"{j + 1}.rear"))
     axis2 = mesh.node(np.array([0.0, 0.0, z2]))
-    web2 = _web(mesh, axis2, np.r_[r * dir_b, z2], throw, t2, geom, f"{j + 1}.rear",
+    web2 = add_web(mesh, axis2, np.r_[r * dir_b, z2], throw, t2, geom, f"{j + 1}.rear",
                 rear_j.diameter)
     _merge(mesh, web2, p2)
     _counterweights(mesh, throw, j, axis1, axis2)
@@ -367,9 +275,9 @@ def build_beam_mesh(geom: CrankGeometry) -> tuple[beam.BeamModel, tuple[str, ...
         journal = geom.journals[j + 1]
         stub_section = beam.hollow(journal.diameter, journal.bore)
         start = mesh.node(np.array([0.0, 0.0, z_left]))
-        _stub(mesh, start, axis, stub_section, geom.material)
+        add_stub(mesh, start, axis, stub_section, geom.material)
         throw, diameter, direction, pin_face, label = mesh.pending.pop()
-        _overlap(mesh, geom, throw, diameter, direction, pin_face, start, label)
+        add_overlap(mesh, geom, throw, diameter, direction, pin_face, start, label)
         end = _journal(mesh, geom, j + 1, start, h)
     z_end = last.position + last.length / 2 + geom.flange_length
     probes = [p.z for p in geom.probes if mesh.coords[end][2] < p.z < z_end]
