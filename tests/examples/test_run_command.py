@@ -34,7 +34,9 @@ def test_run_writes_results_plots_and_summary(l5_springs: Path, tmp_path: Path, 
     assert "periodic:" in text and "steps cut" in text
     for name in ("results.nc", "bearing_polar.png", "bearing_loads.png", "orbits.png"):
         assert (out / name).stat().st_size > 1000, name
+    assert not (out / "pressure_map.png").exists()  # spring bearings: no film maps
     res = Results.from_netcdf(out / "results.nc")
+    assert res.dataset.coupled_frequency.dims == ("mode",)
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds.sizes["bearing"] == 6 and ds.sizes["angle"] == 720
     force = res.dataset.bearing_force.values

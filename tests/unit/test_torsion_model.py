@@ -20,7 +20,7 @@ from crankdyn.torsion import TorsionalModel
 from crankdyn.torsion import absorbers as ab
 from crankdyn.torsion.build import build_torsional_model
 from crankdyn.torsion.compare import compare_absorbers
-from crankdyn.torsion.orders import OrderExcitation, firing_angles
+from crankdyn.torsion.orders import OrderExcitation, even_firing_delays
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -92,11 +92,11 @@ def test_functions_do_not_change_their_arguments():
         m.inertias = (1.0,)
 
 
-def test_firing_angles_l5():
+def test_even_firing_delays_l5():
     # L5, firing order 1-2-4-5-3 every 144° (720/5)
-    assert_allclose(np.degrees(firing_angles([1, 2, 4, 5, 3])), [0, 144, 576, 288, 432])
+    assert_allclose(np.degrees(even_firing_delays([1, 2, 4, 5, 3])), [0, 144, 576, 288, 432])
     with pytest.raises(ConfigError, match="firing_order: must be a permutation"):
-        firing_angles([1, 2, 2])
+        even_firing_delays([1, 2, 2])
 
 
 def test_model_file_errors():

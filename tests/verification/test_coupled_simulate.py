@@ -61,6 +61,19 @@ def test_simulate_returns_design_layout_and_round_trips(base, tmp_path):
     assert "bearing1.middle" in ds.attrs["retained_points"].split(",")
     back = Results.from_netcdf(base.to_netcdf(tmp_path / "l5.nc"))
     xr.testing.assert_identical(back.dataset, ds)
+    assert back.build is None and base.build.reduced.n_reduced == q.shape[1]
+
+
+@pytest.mark.verification
+def test_coupled_modes_and_no_maps_for_spring_bearings(base):
+    """The coupled model's modes (cycle-averaged linearisation) are stored sorted, finite,
+    damped (Rayleigh + block damping: 0 < zeta); spring bearings have no film maps."""
+    ds = base.dataset
+    f, zeta = ds.coupled_frequency.values, ds.coupled_damping_ratio.values
+    assert f.size == cd.load(EXAMPLE).outputs.n_modes and np.all(np.diff(f) >= 0)
+    assert np.all(np.isfinite(f)) and f[0] > 0 and np.all((zeta > 0) & (zeta < 1))
+    assert "cycle-averaged" in ds.attrs["coupled_modes"]
+    assert "pressure_map" not in ds and "film_map" not in ds
 
 
 @pytest.mark.verification

@@ -10,7 +10,7 @@ from crankdyn.torsion import TorsionalModel
 from crankdyn.torsion import absorbers as ab
 from crankdyn.torsion import response as rsp
 from crankdyn.torsion.condense import lumped_chain, throw_inertia
-from crankdyn.torsion.orders import OrderExcitation, campbell, firing_angles, order_response
+from crankdyn.torsion.orders import OrderExcitation, campbell, even_firing_delays, order_response
 from crankdyn.torsion.study import engine_waterfalls
 
 
@@ -85,7 +85,7 @@ def test_order_phasing_cancels_balanced_orders():
     J = [0.02] * 4
     m = lumped_chain(J, [1e9] * 3)
     exc = OrderExcitation(orders=[0.5, 1.0, 1.5, 2.0], amplitudes=[10.0] * 4, nodes=(0, 1, 2, 3),
-                          angles=firing_angles([1, 3, 4, 2]))
+                          angles=even_firing_delays([1, 3, 4, 2]))
     speeds = np.array([100.0, 200.0])
     X = order_response(m, exc, speeds)
     w2 = 2.0 * speeds

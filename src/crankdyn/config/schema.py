@@ -136,9 +136,14 @@ class StressSectionSpec(Spec):
 
 
 class OutputsSpec(Spec):
-    """What a run writes (``[outputs]``)."""
+    """What a run writes (``[outputs]``).
 
-    maps_every: AngleDeg = Field(default=30.0, gt=0, le=720)
+    ``maps_every``: crank-angle interval [deg, or a string with an angle unit] of the stored
+    pressure and film maps of the last cycle (0, the default: no maps); a multiple of
+    ``solver.step`` (checked when the run is built). ``n_modes``: coupled-model modes kept.
+    """
+
+    maps_every: AngleDeg = Field(default=0.0, ge=0, le=720)
     stress_sections: tuple[StressSectionSpec, ...] = ()
     n_modes: int = Field(default=20, ge=1, le=200)
 

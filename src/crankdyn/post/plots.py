@@ -378,3 +378,39 @@ def plot_study_min_film(angles_deg, min_film, bearings, path, title="") -> str:
     if title:
         ax.set_title(title, fontsize=10)
     return _save(plt, fig, path)
+
+
+# ---------------------------------------------------------------- film maps (crankdyn run)
+def plot_pressure_map_at_peak(dataset, path, title="") -> str:
+    """Pressure map p(beta, z) [MPa] of every film bearing at the stored map angle
+    (``pressure_map``, :mod:`crankdyn.system.film_maps`) nearest to the bearing's peak-load
+    angle (angles compared modulo 720 deg)."""
+    import numpy as np
+
+    plt = _pyplot()
+    maps = dataset.pressure_map
+    n = maps.sizes["map_bearing"]
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False)
+    for k, ax in enumerate(axes.ravel()):
+        if k >= n:
+            ax.set_axis_off()
+            continue
+        b = int(maps.map_bearing.values[k])
+        force = dataset.bearing_force.sel(bearing=b).transpose("axis", "angle").values
+        peak = float(dataset.angle.values[int(np.argmax(np.hypot(*force)))])
+        gap = np.abs((maps.map_angle.values - peak + 360.0) % 720.0 - 360.0)
+        j = int(np.argmin(gap))
+        p = maps.isel(map_bearing=k, map_angle=j).transpose("z", "beta").values
+        image = ax.pcolormesh(maps.beta.values, maps.z.values, 1e-6 * p, shading="auto",
+                              cmap="viridis")
+        fig.colorbar(image, ax=ax, label="pressure [MPa]")
+        ax.set_title(f"bearing {b}: {float(maps.map_angle.values[j]):g} deg "
+                     f"(peak load {peak:g} deg)", fontsize=8)
+        ax.set_xlabel("beta [deg] (from +x towards +y)", fontsize=8)
+        ax.set_ylabel("z / L", fontsize=8)
+        ax.tick_params(labelsize=7)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(plt, fig, path)

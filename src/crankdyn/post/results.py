@@ -17,6 +17,24 @@ friction_power     (bearing, angle)              W
 oil_flow           (bearing, angle)              m^3/s (side flow out of both ends)
 =================  ============================  =======
 
+Further variables of a coupled run (:func:`crankdyn.simulate`):
+
+* ``reduced_displacement (angle, rdof)`` [generalised, rotating frame]: reduced coordinates;
+* ``pressure_map`` [Pa, gauge] and ``film_map`` [m], dims ``(map_bearing, map_angle, z,
+  beta)``, every ``[outputs] maps_every`` degrees of the last cycle;
+* ``coupled_frequency`` [Hz, undamped natural], ``coupled_damped_frequency`` [Hz] and
+  ``coupled_damping_ratio`` [1, < 0: unstable], dim ``mode``: the coupled model's modes.
+
+Maps: ``map_bearing`` lists the bearings with a film (spring / rigid bearings have no maps
+and are left out, not NaN-filled); ``z`` is the axial position from the mid-plane over the
+bearing length; ``beta`` [deg] the shell angle in the fixed frame from +x towards +y
+(:mod:`crankdyn.system.film_maps`). Modes: cycle-averaged linearisation of the coupled
+equations (:mod:`crankdyn.system.coupled_modes`).
+
+``Results.build`` (not stored in files, dropped when pickled) holds what the run built --
+``structure``, ``reduced``, ``system`` -- so that post-processing (``crankdyn run``'s
+recovery) need not build them again; ``None`` for results read from a file.
+
 Film quantities of bearings without a film (linear springs) are NaN, marked by the
 variable's ``not_applicable`` attribute; every computed value is finite.
 """
@@ -24,7 +42,7 @@ variable's ``not_applicable`` attribute; every computed value is finite.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +71,13 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "oil_flow": (("bearing", "angle"), "m^3/s", "side flow out of both bearing ends"),
 }
 REQUIRED: tuple[str, ...] = ("bearing_force", "bearing_moment", "eccentricity")
+#: dims of the map and mode variables (checked when present).
+EXTRA_DIMS: dict[str, tuple[str, ...]] = {
+    "pressure_map": ("map_bearing", "map_angle", "z", "beta"),
+    "film_map": ("map_bearing", "map_angle", "z", "beta"),
+    "coupled_frequency": ("mode",), "coupled_damping_ratio": ("mode",),
+    "coupled_damped_frequency": ("mode",),
+}
 
 
 def _attr_value(value: Any) -> Any:
@@ -66,9 +91,15 @@ def _attr_value(value: Any) -> Any:
 
 @dataclass(frozen=True, eq=False)
 class Results:
-    """A run's results; ``.dataset`` is the :class:`xarray.Dataset` (module doc)."""
+    """A run's results; ``.dataset`` is the :class:`xarray.Dataset` (module doc);
+    ``.build`` what the run built, or ``None`` (module doc)."""
 
     dataset: xr.Dataset
+    build: Any = field(default=None, repr=False, compare=False)
+
+    def __reduce__(self) -> tuple[Any, tuple[xr.Dataset]]:
+        """Pickle the dataset only (the build is large and rebuilt on demand)."""
+        return (Results, (self.dataset,))
 
     def __post_init__(self) -> None:
         ds = self.dataset
@@ -76,8 +107,9 @@ class Results:
         if missing:
             raise ConfigError("results", f"missing variables {missing}")
         for name in ds.data_vars:
-            if name in VARIABLES and ds[name].dims != VARIABLES[name][0]:
-                raise ConfigError(f"results.{name}", f"dims must be {VARIABLES[name][0]}, "
+            dims = VARIABLES[name][0] if name in VARIABLES else EXTRA_DIMS.get(name)
+            if dims is not None and ds[name].dims != dims:
+                raise ConfigError(f"results.{name}", f"dims must be {dims}, "
                                   f"got {ds[name].dims}")
 
     @classmethod

@@ -17,7 +17,9 @@ def write_run_outputs(results: Results, model: Any, outdir: str | Path) -> list[
     """Write ``results.nc`` and the plots of a run to ``outdir``; return the file names.
 
     Plots: polar load diagram per bearing, forces and moments vs crank angle, minimum film
-    (CRANKSYM Fig. 16) and journal orbits in the clearance circle.
+    (CRANKSYM Fig. 16), journal orbits in the clearance circle and, when the results hold
+    maps (``[outputs] maps_every``), the pressure map of every film bearing at the stored
+    map angle nearest to its peak-load angle.
     """
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -33,6 +35,8 @@ def write_run_outputs(results: Results, model: Any, outdir: str | Path) -> list[
         files.append(plots.plot_min_film(ds, out / "min_film.png", name))
     clearances = [b.clearance for b in model.bearings]
     files.append(plots.plot_journal_orbits(ds, clearances, out / "orbits.png", name))
+    if "pressure_map" in ds:
+        files.append(plots.plot_pressure_map_at_peak(ds, out / "pressure_map.png", name))
     if "reduced_displacement" in ds:
         files.append(str(write_netcdf(recovered_dataset(results, model), out / "recovery.nc")))
     return files
@@ -40,17 +44,14 @@ def write_run_outputs(results: Results, model: Any, outdir: str | Path) -> list[
 
 def recovered_dataset(results: Results, model: Any) -> xr.Dataset:
     """Probe motion, pulley angular vibration, stresses at ``[outputs] stress_sections`` and
-    the reduced crankshaft's natural frequencies, recovered from the run's reduced
-    coordinates through the reduction (the crankshaft and its reduction are rebuilt from the
-    model, which is deterministic)."""
-    from crankdyn.fe.crankshaft import build_crankshaft
-    from crankdyn.reduction import reduce_structure
+    the free reduced crankshaft's natural frequencies (the coupled model's are in the
+    results), recovered from the run's reduced coordinates through the reduction: the
+    crankshaft and reduction the run built (``results.build``), or -- for results read from
+    a file -- rebuilt from the model, which is deterministic."""
     from crankdyn.system import recovery
 
     ds = results.dataset
-    structure = build_crankshaft(model)
-    reduced = reduce_structure(structure, method=model.reduction.method,
-                               n_vectors=model.reduction.counts)
+    structure, reduced = _structure_and_reduction(results, model)
     q = ds.reduced_displacement.values
     angles = np.radians(ds.angle.values)
     parts = [
@@ -66,6 +67,19 @@ def recovered_dataset(results: Results, model: Any) -> xr.Dataset:
     merged = xr.merge(parts, compat="override", combine_attrs="drop_conflicts")
     merged.attrs["title"] = f"recovered results: {model.meta.name}"
     return merged
+
+
+def _structure_and_reduction(results: Results, model: Any) -> tuple[Any, Any]:
+    """The run's crankshaft structure and reduction (``results.build``, else rebuilt)."""
+    build = getattr(results, "build", None)
+    if build is not None and build.structure is not None and build.reduced is not None:
+        return build.structure, build.reduced
+    from crankdyn.fe.crankshaft import build_crankshaft
+    from crankdyn.reduction import reduce_structure
+
+    structure = build_crankshaft(model)
+    return structure, reduce_structure(structure, method=model.reduction.method,
+                                       n_vectors=model.reduction.counts)
 
 
 def _dense(matrix: Any) -> Any:
@@ -86,3 +100,15 @@ def summary_rows(results: Results) -> list[tuple[str, ...]]:
             "-" if pressure is None else f"{pressure / 1e6:.1f}",
         ))
     return rows
+
+
+def mode_rows(results: Results, n: int = 10) -> list[tuple[str, str, str]]:
+    """Lowest ``n`` coupled-model modes: mode number, natural frequency [Hz], damping ratio
+    [%] (``coupled_frequency``, ``coupled_damping_ratio``); empty if the run has none."""
+    ds = results.dataset
+    if "coupled_frequency" not in ds:
+        return []
+    f, zeta = ds.coupled_frequency.values[:n], ds.coupled_damping_ratio.values[:n]
+    return [(str(int(k)), f"{fk:.1f}", f"{100 * zk:.2f}")
+            for k, fk, zk in zip(ds.mode.values[:n], f, zeta, strict=True)]
+

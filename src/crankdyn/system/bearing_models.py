@@ -72,6 +72,17 @@ class ReynoldsBearing:
         return ReynoldsBearing(self.bearing, self.oil, self.grid, self.cavitation,
                                self.transient, sol, h if self.transient else None)
 
+    def fields(self, z, zd, omega) -> dict[str, np.ndarray]:
+        """Pressure and film of the solution at ``(z, zd)`` on the solver's grid.
+
+        Returns ``z`` (nz,) [m] from the mid-plane, ``beta`` (ntheta,) [rad] in the fixed
+        frame of the shell from +x towards +y, ``pressure`` (nz, ntheta) gauge [Pa] and
+        ``film`` (nz, ntheta) [m] (copies: the memoised solution is not exposed).
+        """
+        sol = self._solve(z, zd, omega)[2]
+        return {"z": np.array(sol.z, float), "beta": np.array(sol.beta, float),
+                "pressure": np.array(sol.pressure, float), "film": np.array(sol.film, float)}
+
 
 @dataclass(frozen=True, eq=False)
 class ShortBearing:
@@ -103,3 +114,20 @@ class ShortBearing:
         return {"min_film": c * (1 - eps),
                 "min_film_angle": math.degrees(math.atan2(z[1], z[0])) % 360.0,
                 "max_pressure": float(p.max()), "friction_power": power}
+
+    def fields(self, z, zd, omega, grid: tuple[int, int] = (21, 120)) -> dict[str, np.ndarray]:
+        """Ocvirk pressure (``short.pressure``, gauge, >= 0) and film ``h(beta, z)`` with
+        misalignment on a ``grid = (nz, ntheta)`` of nodes: ``z`` from ``-L/2`` to ``L/2``
+        [m], ``beta = 2 pi j / ntheta`` [rad] (fixed frame of the shell, from +x towards
+        +y); ``pressure`` and ``film`` are (nz, ntheta) [Pa, m]."""
+        from crankdyn.bearings import short
+
+        nz, nt = int(grid[0]), int(grid[1])
+        half = 0.5 * self.bearing.length
+        zz = np.linspace(-half, half, nz)
+        beta = 2.0 * np.pi * np.arange(nt) / nt
+        st = _state(z, zd, omega)
+        p = short.pressure(self.bearing, self.oil, st, beta[None, :], zz[:, None])
+        h = (self.bearing.clearance - (st.ex + st.sx * zz[:, None]) * np.cos(beta[None, :])
+             - (st.ey + st.sy * zz[:, None]) * np.sin(beta[None, :]))
+        return {"z": zz, "beta": beta, "pressure": np.asarray(p, float), "film": h}

@@ -352,6 +352,11 @@ def coupled_frequencies(reduced_mass: Any, reduced_stiffness: Any, n: int,
                         rigid_tolerance: float = 1e-8) -> xr.Dataset:
     """Lowest ``n`` natural frequencies of ``K phi = omega^2 M phi`` (undamped).
 
+    Given the reduced crankshaft's own matrices (as ``crankdyn run`` does for
+    ``recovery.nc``) these are the free crankshaft's frequencies; the coupled crankshaft --
+    bearing -- block model, linearised about the cycle with film damping and massless block
+    rows, is :func:`crankdyn.system.coupled_modes.coupled_modes` (stored in the Results).
+
     ``K`` may be non-symmetric (linearised bearings); then the general eigenproblem is solved
     and the frequency is ``Re sqrt(lambda) / 2 pi``. A mode is rigid when
     ``|lambda| <= rigid_tolerance * max(diag K / diag M)``; its frequency is reported as 0.

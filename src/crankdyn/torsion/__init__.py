@@ -19,7 +19,7 @@ from crankdyn.torsion.orders import (
     Campbell,
     OrderExcitation,
     campbell,
-    firing_angles,
+    even_firing_delays,
     order_response,
     waterfall,
 )
@@ -31,6 +31,6 @@ __all__ = [
     "TorsionalModel", "WaterfallStudy", "add_cpva", "add_dva", "add_rubber_absorber", "add_tmd",
     "add_viscous_damper", "antiresonances", "build_torsional_model", "campbell",
     "compare_absorbers", "count_resonances", "den_hartog_optimum", "engine_waterfalls",
-    "firing_angles", "houdaille_optimum", "lock_ring", "lumped_chain", "order_response",
+    "even_firing_delays", "houdaille_optimum", "lock_ring", "lumped_chain", "order_response",
     "rubber_response", "section_stiffness", "throw_inertia", "tune_dva_to_order", "waterfall",
 ]

@@ -11,7 +11,7 @@ import numpy as np
 from crankdyn.config.torsion import GROUND, AbsorberSpec, TorsionModelSpec
 from crankdyn.torsion import absorbers as ab
 from crankdyn.torsion.model import TorsionalModel
-from crankdyn.torsion.orders import OrderExcitation, firing_angles, waterfall
+from crankdyn.torsion.orders import OrderExcitation, even_firing_delays, waterfall
 from crankdyn.torsion.rubber import RubberAbsorber, add_rubber_absorber, rubber_response
 
 
@@ -134,7 +134,7 @@ def _excitation(spec: TorsionModelSpec, index: dict[str, int]):
     e = spec.excitation
     cycle = 2.0 * math.pi * e.strokes / 2.0
     angles = (np.radians(e.firing_angles) if e.firing_angles is not None
-              else firing_angles(e.firing_order, cycle))
+              else even_firing_delays(e.firing_order, cycle))
     phases = None if e.phases is None else np.radians(e.phases)
     exc = OrderExcitation(orders=np.asarray(e.orders), amplitudes=np.asarray(e.amplitudes),
                           phases=phases, nodes=tuple(index[c] for c in e.cylinders),

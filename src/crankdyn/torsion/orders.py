@@ -18,8 +18,11 @@ from crankdyn.errors import ConfigError
 from crankdyn.torsion.model import TorsionalModel
 
 
-def firing_angles(firing_order: Sequence[int], cycle: float = 4.0 * math.pi) -> np.ndarray:
+def even_firing_delays(firing_order: Sequence[int], cycle: float = 4.0 * math.pi) -> np.ndarray:
     """Firing delay [rad] of cylinders 1..n (index c-1) for an evenly spaced firing order.
+
+    For lumped torsion models given only a firing order; an engine with real throw angles
+    and banks gets its firing TDCs from :func:`crankdyn.engine.layout.firing_angles`.
 
     ``firing_order`` lists 1-based cylinder numbers, e.g. ``(1, 2, 4, 5, 3)`` for an L5;
     ``cycle`` is 4π for a four-stroke engine.
@@ -50,7 +53,7 @@ class OrderExcitation:
     nodes
         Inertia index of each cylinder's throw, (n_cyl,).
     angles
-        Firing delay ``α_c`` [rad] of each cylinder, (n_cyl,) (see :func:`firing_angles`).
+        Firing delay ``α_c`` [rad] of each cylinder, (n_cyl,) (see :func:`even_firing_delays`).
     """
 
     orders: np.ndarray

@@ -18,7 +18,7 @@ import numpy as np
 from crankdyn.torsion.absorbers import lock_ring
 from crankdyn.torsion.condense import lumped_chain
 from crankdyn.torsion.model import TorsionalModel
-from crankdyn.torsion.orders import OrderExcitation, firing_angles, waterfall
+from crankdyn.torsion.orders import OrderExcitation, even_firing_delays, waterfall
 from crankdyn.torsion.rubber import add_rubber_absorber, rubber_response
 
 
@@ -63,7 +63,7 @@ def engine_waterfalls(inertias: Sequence[float], stiffnesses: Sequence[float], *
                                         amplitude_ref=amplitude_ref)
     exc = OrderExcitation(orders=np.asarray(orders), amplitudes=np.asarray(amplitudes),
                           phases=phases, nodes=tuple(cylinder_nodes),
-                          angles=firing_angles(firing_order))
+                          angles=even_firing_delays(firing_order))
     ring = model.n_inertias - 1
     node = ring if response_node is None else int(response_node)
 

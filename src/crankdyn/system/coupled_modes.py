@@ -1,0 +1,215 @@
+"""Natural frequencies and damping ratios of the coupled crankshaft–bearing–block model,
+linearised about its operating cycle (issue 7, part 5).
+
+The coupled equations ``M x'' + g(t, x, x') = 0`` (:class:`~crankdyn.system.coupled.
+CoupledSystem`, rotating frame, CRANKSYM eq. (29)–(34b)) give at every converged state of
+the last cycle the Jacobians ``K(t) = dg/dx`` and ``C(t) = dg/dx'`` -- the reduced
+crankshaft, the block and the linearised oil films (their stiffness and damping,
+cross-coupling included). The modes reported are those of the **cycle-averaged**
+linearisation ``K_bar = mean_t K(t)``, ``C_bar = mean_t C(t)`` over the converged steps of the
+last cycle (uniform in crank angle, so the mean is the cycle mean): one set of modes for the
+operating point, as a Campbell / stability check expects, rather than a frozen set per angle.
+
+The block and film rows (the eccentricities ``e`` of a compliant block) carry no mass. They
+are statically condensed where they have neither mass nor damping (springs in series:
+exact), and the others are kept in the generalised first-order eigenproblem
+(scipy.linalg.eig, QZ; the standard problem with ``M^-1`` when no massless row is left)::
+
+    [ 0   I ] [u]         [ I  0 ] [u]
+    [-K  -C ] [v] = lambda [ 0  M ] [v]
+
+A massless row with damping gives a finite real eigenvalue (a first-order relaxation), one
+without damping an infinite one (dropped); static condensation would lose the damping of
+those rows. An oscillatory pair ``lambda = -zeta w_n +- i w_n sqrt(1 - zeta^2)`` gives the
+undamped natural frequency ``w_n = |lambda|``, the damping ratio ``zeta = -Re lambda /
+|lambda|`` (negative: an unstable, self-excited mode such as oil whirl) and the damped
+frequency ``Im lambda``. Real eigenvalues (overdamped or rigid-body motions, and pairs with
+``zeta > 0.99995``, :data:`OSCILLATORY_TOL`) are counted, not listed.
+
+The frequencies are those of the equations as they are integrated, in the rotating frame of
+the crankshaft, which carry no gyroscopic (Coriolis) terms: with supports that are isotropic
+about the axis they equal the fixed-frame ones (verified against closed forms in
+``tests/verification/test_coupled_modes_closed_form.py``); averaging over the cycle makes
+rotating-frame film coefficients isotropic.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+import xarray as xr
+
+from crankdyn.errors import ConfigError, SolverError
+
+__all__ = ["averaged_jacobians", "coupled_modes", "modes_from_matrices"]
+
+#: Eigenvalues with ``|Im| <= OSCILLATORY_TOL |lambda|`` (damping ratio above 0.99995) count
+#: as real (overdamped / rigid): a repeated real eigenvalue of the massless rows splits in
+#: round-off into a pair with ``|Im| / |lambda|`` up to ~1e-3.
+OSCILLATORY_TOL = 1e-2
+
+
+def averaged_jacobians(system: Any, states: Iterable[tuple[float, np.ndarray, np.ndarray]]
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Mean ``dg/dx`` and ``dg/dx'`` of ``system.forces`` over ``states`` ``(t, x, x')``.
+
+    Raises
+    ------
+    ConfigError
+        If ``states`` is empty.
+    """
+    K = C = None
+    count = 0
+    for t, x, xd in states:
+        _, Ku, Cu = system.forces(t, np.asarray(x, float), np.asarray(xd, float))
+        K = np.array(Ku, float) if K is None else K + Ku
+        C = np.array(Cu, float) if C is None else C + Cu
+        count += 1
+    if count == 0:
+        raise ConfigError("coupled_modes.states", "need at least one converged state")
+    return K / count, C / count
+
+
+def _condense_undamped_massless(M: np.ndarray, C: np.ndarray, K: np.ndarray
+                                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Statically condense the rows with neither mass nor damping (exact for them:
+    ``K_rm u_m + K_rr u_r = 0``); returns the condensed M, C, K and the rows removed."""
+    free = ~(M.any(axis=0) | M.any(axis=1) | C.any(axis=0) | C.any(axis=1))
+    if not free.any():
+        return M, C, K, 0
+    keep = ~free
+    try:
+        X = sla.solve(K[np.ix_(free, free)], K[np.ix_(free, keep)])
+    except (np.linalg.LinAlgError, sla.LinAlgWarning) as err:
+        raise SolverError(f"coupled modes: the massless, undamped rows have a singular "
+                          f"stiffness ({err})") from None
+    K_c = K[np.ix_(keep, keep)] - K[np.ix_(keep, free)] @ X
+    return M[np.ix_(keep, keep)], C[np.ix_(keep, keep)], K_c, int(free.sum())
+
+
+def _eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Eigenvalues of the first-order form: standard (``M^-1``) when ``M`` is regular,
+    else the generalised QZ problem of the module docstring."""
+    m = M.shape[0]
+    eye, zero = np.eye(m), np.zeros((m, m))
+    try:
+        if np.all(np.diag(M) > 0):
+            factor = sla.cho_factor(0.5 * (M + M.T))
+            A = np.block([[zero, eye], [-sla.cho_solve(factor, K), -sla.cho_solve(factor, C)]])
+            return sla.eigvals(A)
+    except np.linalg.LinAlgError:
+        pass  # not positive definite: the generalised form below handles it
+    A = np.block([[zero, eye], [-K, -C]])
+    B = np.block([[eye, zero], [zero, M]])
+    return sla.eig(A, B, right=False)
+
+
+def modes_from_matrices(M: np.ndarray, C: np.ndarray, K: np.ndarray, n: int,
+                        max_frequency: float | None = None,
+                        condense: bool = True) -> xr.Dataset:
+    """Lowest ``n`` oscillatory modes of ``M x'' + C x' + K x = 0`` (``M`` may be singular).
+
+    Parameters
+    ----------
+    M, C, K
+        Square ``(m, m)`` mass, damping and stiffness (non-symmetric allowed).
+    n
+        Most modes to keep, lowest undamped natural frequency first.
+    max_frequency
+        Optional upper limit [Hz] on the kept natural frequencies.
+    condense
+        Statically condense rows without mass and damping first (exact; smaller problem).
+
+    Returns
+    -------
+    xarray.Dataset
+        dim ``mode`` (1..k, k <= n): ``coupled_frequency`` (undamped natural frequency
+        ``|lambda| / 2 pi``) [Hz], ``coupled_damped_frequency`` (``Im lambda / 2 pi``) [Hz],
+        ``coupled_damping_ratio`` [1]; attrs ``real_eigenvalues`` (overdamped / rigid
+        motions, not listed), ``infinite_eigenvalues`` (undamped massless rows left in)
+        and ``condensed_rows``.
+
+    Raises
+    ------
+    ConfigError
+        For bad shapes, non-finite entries or ``n < 1``.
+    SolverError
+        If the eigenproblem fails.
+    """
+    M, C, K = (np.asarray(A, float) for A in (M, C, K))
+    m = M.shape[0]
+    if any(A.shape != (m, m) for A in (M, C, K)) or not all(
+            np.isfinite(A).all() for A in (M, C, K)):
+        raise ConfigError("coupled_modes", f"M {M.shape}, C {C.shape}, K {K.shape} must be "
+                          "finite, square and equal")
+    if int(n) != n or n < 1:
+        raise ConfigError("outputs.n_modes", f"must be an integer >= 1, got {n!r}")
+    condensed = 0
+    if condense:
+        M, C, K, condensed = _condense_undamped_massless(M, C, K)
+    try:
+        lam = _eigenvalues(M, C, K)
+    except (np.linalg.LinAlgError, ValueError) as err:
+        raise SolverError(f"coupled modes: eigenproblem failed ({err})") from None
+    finite = np.isfinite(lam)
+    lam_f = lam[finite]
+    mag = np.abs(lam_f)
+    osc = lam_f.imag > OSCILLATORY_TOL * np.maximum(mag, 1e-300)
+    lam_o = lam_f[osc]
+    wn = np.abs(lam_o)
+    order = np.argsort(wn, kind="stable")
+    lam_o, wn = lam_o[order], wn[order]
+    freq = wn / (2.0 * np.pi)
+    keep = np.ones(freq.size, bool) if max_frequency is None else freq <= max_frequency
+    lam_o, wn, freq = lam_o[keep][: int(n)], wn[keep][: int(n)], freq[keep][: int(n)]
+    return xr.Dataset(
+        {"coupled_frequency": ("mode", freq, {"units": "Hz", "long_name":
+                                              "undamped natural frequency |lambda|/2pi"}),
+         "coupled_damped_frequency": ("mode", lam_o.imag / (2.0 * np.pi),
+                                      {"units": "Hz", "long_name": "damped frequency"}),
+         "coupled_damping_ratio": ("mode", -lam_o.real / wn,
+                                   {"units": "1", "long_name": "damping ratio -Re/|lambda| "
+                                    "(< 0: unstable)"})},
+        coords={"mode": ("mode", np.arange(1, freq.size + 1))},
+        attrs={"real_eigenvalues": int(np.count_nonzero(~osc & (lam_f.imag >= -OSCILLATORY_TOL
+                                                                * np.maximum(mag, 1e-300)))),
+               "infinite_eigenvalues": int(np.count_nonzero(~finite)),
+               "condensed_rows": condensed})
+
+
+def coupled_modes(system: Any, states: Iterable[tuple[float, np.ndarray, np.ndarray]],
+                  n: int = 20, max_frequency: float | None = None) -> xr.Dataset:
+    """Modes of the coupled system linearised about the cycle-averaged Jacobians.
+
+    Parameters
+    ----------
+    system
+        A :class:`~crankdyn.system.coupled.CoupledSystem` (its ``mass_matrix`` is used; each
+        state may be given with the system it converged in, see ``states``).
+    states
+        Converged ``(t, x, x')`` of the last cycle, or ``(system_i, t, x, x')`` to evaluate
+        each state with its own step's system (bearing history, lagged block directions).
+    n, max_frequency
+        As :func:`modes_from_matrices`.
+
+    Returns
+    -------
+    xarray.Dataset
+        :func:`modes_from_matrices`, with attr ``linearisation`` describing the averaging.
+    """
+    K = C = None
+    count = 0
+    for item in states:
+        sys_i, (t, x, xd) = (item[0], item[1:]) if len(item) == 4 else (system, item)
+        Ki, Ci = averaged_jacobians(sys_i, [(t, x, xd)])
+        K, C = (Ki, Ci) if K is None else (K + Ki, C + Ci)
+        count += 1
+    if count == 0:
+        raise ConfigError("coupled_modes.states", "need at least one converged state")
+    ds = modes_from_matrices(system.mass_matrix, C / count, K / count, n, max_frequency)
+    ds.attrs["linearisation"] = (f"cycle-averaged dg/dx, dg/dx' over {count} converged "
+                                 "states, rotating frame")
+    return ds
