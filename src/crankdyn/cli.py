@@ -113,7 +113,7 @@ def _run(args: argparse.Namespace, console) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
     from rich.table import Table
 
-    from crankdyn.post.run_report import summary_rows, write_run_outputs
+    from crankdyn.post.run_report import mode_rows, summary_rows, write_run_outputs
     from crankdyn.system.simulate import simulate
 
     model = _load(args.model)
@@ -133,6 +133,14 @@ def _run(args: argparse.Namespace, console) -> int:
     for row in summary_rows(results):
         table.add_row(*row)
     console.print(table)
+    modes = mode_rows(results)
+    if modes:
+        mode_table = Table(title="coupled model (linearised about the cycle)")
+        for column in ("mode", "frequency [Hz]", "damping [%]"):
+            mode_table.add_column(column, justify="right")
+        for row in modes:
+            mode_table.add_row(*row)
+        console.print(mode_table)
     converged = bool(attrs.get("periodic_converged", 0))
     console.print(f"periodic: {'yes' if converged else 'no'} (cycle-to-cycle difference "
                   f"{float(attrs.get('periodic_difference', float('nan'))):.2e}), Newton "

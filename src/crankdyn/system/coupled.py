@@ -208,6 +208,13 @@ class CoupledSystem:
             return off + P @ x[: self.n_q], off_rate + P @ xd[: self.n_q]
         return x[self.n_q:], xd[self.n_q:]
 
+    def bearing_states(self, t: float, x: np.ndarray,
+                       xd: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Fixed-frame ``(z, z_dot)`` of every bearing at the state ``(t, x, x')``: the 4 DOF
+        ``(e_x, e_y, s_x, s_y)`` and their rates, as the bearing models are evaluated."""
+        e, ed = self.eccentricity(t, x, xd)
+        return self._bearing_states(self.theta0 + self.omega * t, e, ed)
+
     def _bearing_states(self, theta: float, e: np.ndarray,
                         ed: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """Fixed-frame ``(z, z_dot)`` of every bearing from rotating point values."""

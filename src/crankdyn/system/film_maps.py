@@ -32,9 +32,7 @@ DEFAULT_GRID = (21, 120)
 
 def _bearing_states(system: Any, t: float, u: np.ndarray, v: np.ndarray) -> list[Any]:
     """Fixed-frame ``(z, z_dot)`` of every bearing at a converged state (as the solver)."""
-    theta = system.theta0 + system.omega * t
-    e, ed = system.eccentricity(t, u, v)
-    return system._bearing_states(theta, e, ed)  # the states the bearings were solved at
+    return system.bearing_states(t, u, v)  # the states the bearings were solved at
 
 
 def _regrid(f: dict[str, np.ndarray], z_rel: np.ndarray, beta: np.ndarray) -> tuple[Any, Any]:

@@ -61,8 +61,7 @@ def film_edge_ratios(system: Any, times: Any, u: Any, v: Any) -> np.ndarray:
     geos = [getattr(b, "bearing", None) for b in system.bearings]
     peak = np.zeros(system.n_bearings)
     for t, x, xd in zip(times, u, v, strict=True):
-        e, ed = system.eccentricity(t, x, xd)
-        zs = system._bearing_states(system.theta0 + system.omega * t, e, ed)
+        zs = system.bearing_states(t, x, xd)
         for i, (geo, (z, _)) in enumerate(zip(geos, zs, strict=True)):
             if geo is None:
                 continue
