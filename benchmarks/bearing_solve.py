@@ -9,8 +9,13 @@ on the V6 main bearing (examples/v6_engine.toml, 21 x 121, Barus with the defaul
 pressure) along a prescribed 1-degree-step orbit, three calls per step as a Newton loop makes
 them: warm-started from the previous iterate (the default) and, as the peer, from the
 previous time step only (``guess=previous``, the behaviour before the per-history memo).
-Run: ``python benchmarks/bearing_solve.py``. numba is not used by the solver (the banded
-LAPACK factorisation dominates), so there is no compile time to report.
+"v6_single_state" repeats one warm transient force + Jacobian at eccentricity ratio 0.80
+with a fifth of the film cavitated (the issue-7 figure; wall and CPU time, median and min)
+and the same call with the set held (``fixed_set=True``, one factorisation, see
+``Solver.solve``). "numba" gives the time
+of the first call in this process (loading the cached kernels, or compiling them when the
+cache is cold) apart from the warm figures.
+Run: ``python benchmarks/bearing_solve.py`` (``--quick`` skips ROSS and the 21 x 181 cases).
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import json  # noqa: E402
 import math  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -61,19 +67,22 @@ def _crankdyn(cavitation: str, repeat: int) -> dict:
     solver = reynolds.Solver(BRG, OIL, grid=GRID, cavitation=cavitation)
     build = time.perf_counter() - t0
     solver.solve(STATE)  # builds the coarse cascade grids once
-    cold = _median_time(lambda: solver.solve(STATE), repeat)
+    cold = _timed(lambda: solver.solve(STATE), repeat)
     base = solver.solve(STATE)
-    warm = _median_time(lambda: solver.solve(NEAR, previous=base), repeat)
-    jac = _median_time(lambda: solver.force_and_jacobian(NEAR, previous=base), repeat)
+    warm = _timed(lambda: solver.solve(NEAR, previous=base), repeat)
+    jac = _timed(lambda: solver.force_and_jacobian(NEAR, previous=base), repeat)
     sol = solver.solve(STATE)
     return {
         "solver_build_ms": 1e3 * build,
-        "cold_solve_ms": 1e3 * cold,
+        "cold_solve_ms": cold["median_ms"],
+        "cold_solve_cpu_min_ms": cold["cpu_min_ms"],
         "cold_active_set_iterations": sol.iterations,
-        "warm_solve_ms": 1e3 * warm,
+        "warm_solve_ms": warm["median_ms"],
+        "warm_solve_cpu_min_ms": warm["cpu_min_ms"],
         "warm_iterations": solver.solve(NEAR, previous=base).iterations,
-        "force_and_jacobian_ms": 1e3 * jac,
-        "jacobian_over_warm_solve": jac / warm,
+        "force_and_jacobian_ms": jac["median_ms"],
+        "force_and_jacobian_cpu_min_ms": jac["cpu_min_ms"],
+        "jacobian_over_warm_solve": jac["cpu_min_ms"] / warm["cpu_min_ms"],
         "force_N": sol.force.tolist(),
     }
 
@@ -197,17 +206,82 @@ def _transient_jfo(n_steps: int = 120) -> dict:
     return out
 
 
+def _timed(fn, repeat: int) -> dict:
+    """Median and minimum wall and CPU (process) time [ms] of ``fn``; the CPU time leaves
+    out the time the process waits for a core on a shared machine."""
+    wall, cpu = [], []
+    for _ in range(repeat):
+        t0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        cpu.append(time.process_time() - c0)
+        wall.append(time.perf_counter() - t0)
+    return {"median_ms": 1e3 * float(np.median(wall)), "min_ms": 1e3 * float(np.min(wall)),
+            "cpu_median_ms": 1e3 * float(np.median(cpu)), "cpu_min_ms": 1e3 * float(np.min(cpu))}
+
+
+def _v6_single_state(repeat: int = 300) -> dict:
+    omega = 4500 * 2 * math.pi / 60
+    dt = math.radians(1.0) / omega
+    oil = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
+    t0 = time.perf_counter()
+    solver = reynolds.Solver(V6_BRG, oil, grid=(21, 121), cavitation="jfo")
+    # tests/unit/test_bearings_reynolds_fast.py's S0 -> S1: eccentricity ratio 0.80, tilted,
+    # squeezing, a fifth of the film cavitated
+    prev = solver.solve(JournalState(ex=3.0e-6, ey=-1.9e-5, sx=5e-6, sy=-2e-6, vx=1.5e-3,
+                                     vy=-2.5e-3, omega_journal=omega))
+    first = time.perf_counter() - t0
+    st = JournalState(ex=3.6e-6, ey=-1.98e-5, sx=5.5e-6, sy=-2.5e-6, vx=1.6e-3, vy=-2.0e-3,
+                      omega_journal=omega)
+    _, _, sol = solver.force_and_jacobian(st, prev, dt)
+    out = {
+        "eccentricity_ratio": st.eccentricity / V6_BRG.clearance,
+        "cavitated_fraction": sol.cavitated_fraction,
+        "first_solve_in_process_s": first,
+        "force_and_jacobian": _timed(lambda: solver.force_and_jacobian(st, prev, dt), repeat),
+        "solve": _timed(lambda: solver.solve(st, prev, dt), repeat),
+        "factorisation_floor_dpbtrf": _timed(lambda: _dpbtrf_floor((21, 121)), repeat),
+    }
+    try:
+        held = _timed(lambda: solver.force_and_jacobian(st, prev, dt, guess=sol,
+                                                        fixed_set=True), repeat)
+    except TypeError:  # an implementation without fixed_set
+        held = None
+    out["force_and_jacobian_fixed_set"] = held
+    return out
+
+
+def _dpbtrf_floor(grid: tuple[int, int]) -> None:
+    """One banded Cholesky of a Reynolds-sized SPD matrix (the floor of benchmarks/v6_cycle)."""
+    from scipy.linalg import lapack
+
+    nz, nt = grid
+    n, kd = (nz - 2) * nt, 2 * (nz - 2)
+    ab = np.zeros((kd + 1, n))
+    ab[0] = 4.0 + 1e-3
+    ab[1] = -1.0
+    ab[nz - 2] = -1.0
+    lapack.dpbtrf(ab, lower=1, overwrite_ab=1)
+
+
 def main() -> None:
+    quick = "--quick" in sys.argv
+    t0 = time.perf_counter()
+    single = _v6_single_state()
     out = {
         "grid": list(GRID),
         "threads": os.environ.get("OMP_NUM_THREADS"),
-        "numba_compile_s": None,
-        "numba_note": "numba not used by crankdyn.bearings",
-        "reynolds": _crankdyn("reynolds", 30),
-        "jfo": _crankdyn("jfo", 30),
+        "numba": {
+            "first_call_s": single["first_solve_in_process_s"],
+            "note": "kernels in crankdyn.bearings.reynolds.kernels, @njit(cache=True): the "
+                    "first call loads them from the cache (compiles when it is cold)",
+        },
+        "v6_single_state": single,
         "transient_jfo_v6": _transient_jfo(),
-        "ross": _ross(3),
     }
+    if not quick:
+        out |= {"reynolds": _crankdyn("reynolds", 30), "jfo": _crankdyn("jfo", 30),
+                "ross": _ross(3)}
+    out["total_s"] = time.perf_counter() - t0
     print(json.dumps(out, indent=2))
 
 

@@ -11,9 +11,10 @@ set methods of the complementarity cavitation models need, and its fluxes are co
 face by face, so the mass-conserving JFO model conserves mass exactly (inflow = side flow
 to round-off in steady state) and flows through grooves and ends come out of the same
 fluxes. The pressure unknowns of the interior rows are ordered so that the matrix is banded
-(half-bandwidth 2 (nz - 2)), factorised by LAPACK banded Cholesky / LU in about a
-millisecond on a 21 x 181 grid; the perturbation pressures of the linearisation reuse the
-factorisation (seed 000 eq. 15-21).
+(half-bandwidth 2 (nz - 2)), factorised by LAPACK banded Cholesky (full film, Swift-Stieber)
+or a numba banded LU (JFO; LAPACK gbtrf where a row swap is needed) in under a millisecond
+on a 21 x 121 grid; the perturbation pressures of the linearisation reuse the factorisation
+(seed 000 eq. 15-21) through one adjoint back-substitution.
 
 Public functions: :func:`solve`, :func:`equilibrium`, :func:`coefficients`,
 :func:`force_and_jacobian`, and :class:`Solver` for repeated calls on one grid.

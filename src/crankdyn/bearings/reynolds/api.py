@@ -47,6 +47,7 @@ def solve(
     dt: float | None = None,
     deformation: np.ndarray | None = None,
     guess: ReynoldsSolution | None = None,
+    fixed_set: bool = False,
 ) -> ReynoldsSolution:
     """Solve the Reynolds equation for the journal state ``st``.
 
@@ -68,10 +69,15 @@ def solve(
     guess
         Solution whose active set warm-starts the solve (overrides ``previous``'s; the fill
         history still comes from ``previous``).
+    fixed_set
+        Hold the cavitation set of ``guess`` (or ``previous``): one linear solve, no
+        active-set update (:meth:`Solver.solve`).
     """
     if deformation is not None:
-        return Solver(brg, oil, grid, cavitation, deformation).solve(st, previous, dt, guess)
-    return get_solver(brg, oil, grid, cavitation).solve(st, previous, dt, guess)
+        solver = Solver(brg, oil, grid, cavitation, deformation)
+    else:
+        solver = get_solver(brg, oil, grid, cavitation)
+    return solver.solve(st, previous, dt, guess, fixed_set)
 
 
 def force_and_jacobian(
@@ -83,13 +89,14 @@ def force_and_jacobian(
     previous: ReynoldsSolution | None = None,
     dt: float | None = None,
     guess: ReynoldsSolution | None = None,
+    fixed_set: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(Fx, Fy, Mx, My) and its 4 x 8 Jacobian w.r.t. (ex, ey, sx, sy, vx, vy, wsx, wsy).
 
-    ``previous``, ``dt``, ``guess``: see :meth:`Solver.solve`.
+    ``previous``, ``dt``, ``guess``, ``fixed_set``: see :meth:`Solver.solve`.
     """
     solver = get_solver(brg, oil, grid, cavitation)
-    f, jac, _ = solver.force_and_jacobian(st, previous, dt, guess)
+    f, jac, _ = solver.force_and_jacobian(st, previous, dt, guess, fixed_set)
     return f, jac
 
 

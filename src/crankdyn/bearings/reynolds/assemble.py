@@ -88,7 +88,8 @@ class BandMap:
 
     Interior nodes are numbered row-major over (i = 1..nz-2, j); ``pos[node]`` is the
     banded position. ``links`` are (row node, column node) pairs of the E, W, N, S links;
-    ``gen_flat`` / ``sym_flat`` their flat offsets in gbtrf / pbtrf (lower) storage.
+    ``sym_flat`` their flat offsets in pbtrf (lower) storage (the JFO matrix is assembled
+    by :func:`crankdyn.bearings.reynolds.kernels.assemble_jfo`).
     """
 
     n: int
@@ -98,14 +99,11 @@ class BandMap:
     node_j: np.ndarray
     links: tuple[tuple[np.ndarray, np.ndarray], ...]
     fixed: np.ndarray  # (n,) bool by node: Dirichlet supply node
-    gen_flat: tuple[np.ndarray, ...]
     sym_lower: tuple[np.ndarray, ...]
     sym_flat: tuple[np.ndarray, ...]
-    gen_diag: np.ndarray
     sym_diag: np.ndarray
-
-
-LINK_E, LINK_W, LINK_N, LINK_S = 0, 1, 2, 3
+    position: np.ndarray  # (nz, ntheta) banded position of interior nodes (grid.position)
+    fixed_grid: np.ndarray  # (nz, ntheta) bool: Dirichlet supply node (end rows False)
 
 
 def build_band_map(grid: Grid) -> BandMap:
@@ -127,12 +125,11 @@ def build_band_map(grid: Grid) -> BandMap:
     )
     pos = grid.position[ii, jj]
     fixed = grid.kind[ii, jj] != FREE
-    gen_flat, sym_lower, sym_flat = [], [], []
+    sym_lower, sym_flat = [], []
     for row, col in links:
         pr, pc = pos[row], pos[col]
         if np.any(np.abs(pr - pc) > k):
             raise AssertionError("band ordering broken")
-        gen_flat.append(pc * (3 * k + 1) + 2 * k + pr - pc)
         low = pr > pc
         sym_lower.append(low)
         sym_flat.append(pc[low] * (k + 1) + pr[low] - pc[low])
@@ -144,11 +141,11 @@ def build_band_map(grid: Grid) -> BandMap:
         jj,
         links,
         fixed,
-        tuple(gen_flat),
         tuple(sym_lower),
         tuple(sym_flat),
-        pos * (3 * k + 1) + 2 * k,
         pos * (k + 1),
+        np.ascontiguousarray(grid.position),
+        np.ascontiguousarray(grid.kind > 0),
     )
 
 
@@ -163,47 +160,6 @@ def stencil_values(coef: Coefficients, bm: BandMap) -> tuple[np.ndarray, tuple[n
     up = i < coef.gb.shape[0] - 2
     dn = i > 1
     return ge + gw + gn + gs, (-ge, -gw, -gn[up], -gs[dn])
-
-
-def jfo_values(
-    bm: BandMap,
-    diag: np.ndarray,
-    offs: tuple[np.ndarray, ...],
-    cav: np.ndarray,
-    cav_diag: np.ndarray,
-    cav_link: np.ndarray,
-    cav_link_type: int,
-) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Diagonal (by node) and link values (by link type) of the JFO matrix.
-
-    Columns of full-film nodes are those of K; the column of a cavitated node m holds its
-    scaled fill coefficients: ``cav_diag[m]`` on the diagonal and ``cav_link[m]`` in the row
-    of its downstream neighbour (the link of type ``cav_link_type`` seen from that row).
-    Dirichlet nodes get identity rows and columns.
-    """
-    fixed = bm.fixed
-    dval = np.where(fixed, 1.0, np.where(cav, cav_diag, diag))
-    links = []
-    for t, (row, col) in enumerate(bm.links):
-        c_cav = cav[col]
-        if t == cav_link_type:
-            val = np.where(c_cav, cav_link[col], offs[t])
-        else:
-            val = np.where(c_cav, 0.0, offs[t])
-        links.append(np.where(fixed[row] | fixed[col], 0.0, val))
-    return dval, links
-
-
-def general_band(bm: BandMap, values: tuple[np.ndarray, list[np.ndarray]]) -> np.ndarray:
-    """LAPACK gbtrf storage, shape (3k+1, n) (a Fortran-ordered view), of the JFO matrix
-    with the values of :func:`jfo_values`."""
-    n, k = bm.n, bm.k
-    g = np.zeros((n, 3 * k + 1))
-    flat = g.reshape(-1)
-    flat[bm.gen_diag] = values[0]
-    for t in range(len(bm.links)):
-        flat[bm.gen_flat[t]] = values[1][t]
-    return g.T
 
 
 def symmetric_band(

@@ -13,7 +13,9 @@
   ``P r = 0`` and the balance ``R(P, r) = 0`` on every free node. One unknown per node
   (P on the full-film set, r elsewhere) makes it a piecewise-linear system solved by the
   semi-smooth Newton / active-set iteration: nodes with P < 0 cavitate, cavitated nodes with
-  r < 0 (theta > 1) refill. Each iteration is a banded LU (LAPACK gbtrf).
+  r < 0 (theta > 1) refill. Each iteration is one banded LU: without pivoting (numba,
+  :mod:`crankdyn.bearings.reynolds.kernels`) where every pivot passes a threshold test
+  (every transient step, whose fill columns are diagonally dominant), else LAPACK gbtrf.
 
 All three return the factorisation of the final system, so the perturbation pressures of
 the linearisation (seed 000 eq. 15-21: same fluidity matrix, new right-hand sides) cost one
@@ -27,13 +29,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
+from crankdyn.bearings.reynolds import kernels
 from crankdyn.bearings.reynolds.assemble import (
-    LINK_E,
-    LINK_W,
     BandMap,
     Coefficients,
-    general_band,
-    jfo_values,
     residual,
     stencil_values,
     symmetric_band,
@@ -47,7 +46,7 @@ MAX_ITERATIONS = 200
 class Factorisation:
     """Final system of an active-set solve, ready for more right-hand sides."""
 
-    kind: str  # "sym" (pbtrf factor) or "gen" (gbtrf factor + pivots)
+    kind: str  # "sym" (pbtrf factor), "gen" (gbtrf factor + pivots), "lu" (no-pivot band LU)
     factor: np.ndarray
     pivots: np.ndarray | None
     k: int
@@ -55,6 +54,8 @@ class Factorisation:
 
     def solve(self, rhs_nodes: np.ndarray, transpose: bool = False) -> np.ndarray:
         """Solve A x = b (or A^T x = b) for b given by node (n,) or (n, m); x by node."""
+        if self.kind == "lu":
+            return self._solve_lu(rhs_nodes, transpose)
         b = np.zeros((rhs_nodes.shape[0], *rhs_nodes.shape[1:]))
         b[self.pos] = rhs_nodes
         if self.kind == "sym":
@@ -66,6 +67,25 @@ class Factorisation:
         if info != 0:
             raise SolverError(f"Reynolds back-substitution failed (LAPACK info {info})")
         return x[self.pos]
+
+    def solve_banded(self, rhs: np.ndarray) -> np.ndarray:
+        """Solve A x = b for one right-hand side in banded order (n,); x in banded order."""
+        if self.kind == "lu":
+            return kernels.lu_solve(self.factor, self.k, rhs.copy())
+        x = np.empty_like(rhs)
+        x[self.pos] = self.solve(rhs[self.pos])
+        return x
+
+    def _solve_lu(self, rhs_nodes: np.ndarray, transpose: bool) -> np.ndarray:
+        cols = rhs_nodes.reshape(rhs_nodes.shape[0], -1)
+        b = np.zeros((cols.shape[1], cols.shape[0]))  # one right-hand side per row
+        b[:, self.pos] = cols.T
+        if transpose:
+            kernels.lu_solve_transpose(self.factor, self.k, b)
+        else:
+            for q in range(b.shape[0]):
+                kernels.lu_solve(self.factor, self.k, b[q])
+        return np.ascontiguousarray(b[:, self.pos].T).reshape(rhs_nodes.shape)
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,6 +99,8 @@ class ActiveSetResult:
     factorisation: Factorisation
     col_scale: np.ndarray  # (n,) sigma of cavitated columns (JFO), ones otherwise
     p_system: np.ndarray | None = None  # unclamped linear solution (half-Sommerfeld only)
+    violations: int = 0  # nodes violating complementarity (held set only)
+    cav_grid: np.ndarray | None = None  # (nz, ntheta) bool: cav on the grid (JFO)
 
 
 def _scatter(bm: BandMap, shape: tuple[int, int], values: np.ndarray) -> np.ndarray:
@@ -121,8 +143,12 @@ def half_sommerfeld(coef, bm, p_fixed, cav0=None) -> ActiveSetResult:
     return ActiveSetResult(np.maximum(p, 0.0), np.zeros_like(p), cav, 1, fac, np.ones(n), p)
 
 
-def swift_stieber(coef, bm, p_fixed, cav0: np.ndarray | None) -> ActiveSetResult:
-    """Primal-dual active set for the LCP P >= 0, R(P) >= 0, P R(P) = 0."""
+def swift_stieber(
+    coef, bm, p_fixed, cav0: np.ndarray | None, fixed_set: bool = False
+) -> ActiveSetResult:
+    """Primal-dual active set for the LCP P >= 0, R(P) >= 0, P R(P) = 0.
+
+    With ``fixed_set`` (and ``cav0``) the set is held: one solve, violations counted."""
     n = bm.n
     shape = p_fixed.shape
     cav = np.zeros(n, dtype=bool) if cav0 is None else (cav0 & ~bm.fixed)
@@ -135,57 +161,68 @@ def swift_stieber(coef, bm, p_fixed, cav0: np.ndarray | None) -> ActiveSetResult
         lam = res[bm.node_i, bm.node_j]
         new = (cav & (lam >= 0.0)) | (~cav & (pn < 0.0))
         new &= ~bm.fixed
+        if fixed_set:  # the linear solution at the held set, unclamped
+            violations = int(np.count_nonzero(new != cav))
+            return ActiveSetResult(p, zeros, cav, it, fac, np.ones(n), violations=violations)
         if np.array_equal(new, cav):
             return ActiveSetResult(np.maximum(p, 0.0), zeros, cav, it, fac, np.ones(n))
         cav = new
     raise SolverError("Swift-Stieber active set did not converge", residual=float(cav.sum()))
 
 
-def jfo(coef, bm, p_fixed, cav0: np.ndarray | None) -> ActiveSetResult:
+def jfo(coef, bm, p_fixed, cav0: np.ndarray | None, fixed_set: bool = False) -> ActiveSetResult:
     """Semi-smooth Newton / active set for the mass-conserving JFO complementarity system.
 
-    One banded LU (LAPACK gbtrf) per iteration; warm-started from ``cav0`` the set of a
-    nearby state converges in one or two iterations.
+    One banded LU per iteration (:func:`_jfo_factor`); warm-started from ``cav0`` the set of
+    a nearby state converges in one or two iterations. With ``fixed_set`` (and ``cav0``)
+    the set is held: one linear solve, its violations of complementarity counted.
     """
-    n = bm.n
-    shape = p_fixed.shape
+    rhs_g, diag, sigma, cav_diag, cav_link, degenerate, bad = kernels.jfo_setup(
+        coef.gb, coef.gz, coef.cb, coef.squeeze0, coef.squeeze_r, p_fixed, bm.fixed_grid,
+        coef.east_upwind,
+    )
+    if bad:
+        raise SolverError(
+            f"Reynolds film conductance vanishes or overflows at {bad} node(s) (film "
+            "thickness underflow: the journal state lies far outside the clearance)",
+            residual=float(bad),
+        )
     i, j = bm.node_i, bm.node_j
-    nt = shape[1]
-    c, (diag, offs) = _system(coef, bm, p_fixed)
-    if coef.east_upwind:
-        cb_face = np.abs(coef.cb[i, j])
-        link_type = LINK_W
-    else:
-        cb_face = np.abs(coef.cb[i, (j - 1) % nt])
-        link_type = LINK_E
-    sr = coef.squeeze_r[i, j]
-    denom = cb_face + np.abs(sr)
-    degenerate = denom <= 1e-300 * np.maximum(diag, 1e-300)
-    sigma = np.where(degenerate, 1.0, denom / diag)
-    cav_diag = np.where(degenerate, diag, (cb_face + sr) / sigma)
-    cav_link = np.where(degenerate, 0.0, -cb_face / sigma)
-    cav = np.zeros(n, dtype=bool) if cav0 is None else (cav0 & ~bm.fixed)
-    rhs = np.where(bm.fixed, 0.0, -c)
-
+    rhs = kernels.grid_to_band(rhs_g, bm.position, bm.n)
+    cav_g = np.zeros(p_fixed.shape, dtype=bool)
+    if cav0 is not None:
+        cav_g[i, j] = cav0 & ~bm.fixed
     for it in range(1, MAX_ITERATIONS + 1):
-        vals = jfo_values(bm, diag, offs, cav, cav_diag, cav_link, link_type)
-        fac = _gen_factor(bm, vals)
-        u_sol = fac.solve(rhs)
-        new = (cav & (u_sol <= 0.0)) | (~cav & (u_sol < 0.0))
-        new &= ~bm.fixed
-        if np.array_equal(new, cav):
-            pn = np.where(cav, 0.0, u_sol)
-            rn = np.where(cav & ~degenerate, -u_sol / sigma, 0.0)
-            p = p_fixed + _scatter(bm, shape, np.where(bm.fixed, 0.0, pn))
-            r = _scatter(bm, shape, rn)
-            return ActiveSetResult(p, r, cav, it, fac, sigma)
-        cav = new
-    raise SolverError("JFO active set did not converge", residual=float(cav.sum()))
+        fac, u_sol = _jfo_factor(bm, coef, diag, cav_g, cav_diag, cav_link, rhs)
+        new, changed = kernels.jfo_new_set(u_sol, cav_g, bm.fixed_grid, bm.position)
+        if fixed_set or changed == 0:
+            p, r = kernels.jfo_fields(u_sol, cav_g, bm.fixed_grid, bm.position, sigma,
+                                      degenerate, p_fixed)
+            return ActiveSetResult(p, r, cav_g[i, j], it, fac, sigma[i, j],
+                                   violations=changed, cav_grid=cav_g)
+        cav_g = new
+    raise SolverError("JFO active set did not converge", residual=float(cav_g.sum()))
 
 
-def _gen_factor(bm: BandMap, vals) -> Factorisation:
-    ab = general_band(bm, vals)
+def _jfo_factor(bm: BandMap, coef: Coefficients, diag, cav_g, cav_diag, cav_link, rhs):
+    """LU of the JFO matrix and the solution for ``rhs`` (banded order): no-pivot band LU
+    (forward substitution in the same sweep), or LAPACK gbtrf (partial pivoting) where a
+    pivot fails the threshold test of :func:`kernels.lu_factor`."""
+    band = kernels.assemble_jfo(
+        bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_g, cav_diag, cav_link,
+        coef.east_upwind, bm.k, bm.n,
+    )
+    u = rhs.copy()
+    if kernels.lu_factor(band, bm.k, u) < 0:
+        fac = Factorisation("lu", band, None, bm.k, bm.pos)
+        return fac, kernels.lu_back_substitute(band, bm.k, u)
+    band = kernels.assemble_jfo(
+        bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_g, cav_diag, cav_link,
+        coef.east_upwind, bm.k, bm.n,
+    )
+    ab = kernels.to_gbtrf(band, bm.k).T
     lu, piv, info = lapack.dgbtrf(ab, bm.k, bm.k, overwrite_ab=1)
     if info != 0:
         raise SolverError(f"JFO system singular (LAPACK gbtrf info {info})")
-    return Factorisation("gen", lu, piv, bm.k, bm.pos)
+    fac = Factorisation("gen", lu, piv, bm.k, bm.pos)
+    return fac, fac.solve_banded(rhs)

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -58,10 +59,12 @@ class Grid:
         """Circumferential node spacing R dbeta [m]."""
         return self.radius * self.dbeta
 
-    @property
+    @cached_property
     def area(self) -> np.ndarray:
-        """Control-volume areas (nz, ntheta) [m^2]."""
-        return np.outer(self.row_width, np.full(self.ntheta, self.dx))
+        """Control-volume areas (nz, ntheta) [m^2] (read-only, computed once)."""
+        a = np.outer(self.row_width, np.full(self.ntheta, self.dx))
+        a.setflags(write=False)
+        return a
 
     @property
     def n_supplies(self) -> int:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from crankdyn.bearings.contact import contact_pressure
+from crankdyn.bearings.reynolds import film_kernels, kernels
 from crankdyn.bearings.reynolds.assemble import residual
 from crankdyn.bearings.reynolds.grid import FREE
 from crankdyn.bearings.reynolds.solution import ReynoldsSolution
@@ -24,55 +25,108 @@ def _resultants(grid, cosb, sinb, z, p) -> tuple[np.ndarray, np.ndarray]:
     return np.array([fx, fy]), np.array([mx, my])
 
 
-def assemble_solution(solver, st, h, hr, coef, res) -> ReynoldsSolution:
-    """Build the :class:`ReynoldsSolution` of an active-set result."""
+def assemble_solution(solver, st, h, hr, coef, res) -> tuple[ReynoldsSolution, np.ndarray]:
+    """The :class:`ReynoldsSolution` of an active-set result and dp/dq (for the Jacobian).
+
+    Only what a Newton iterate needs is computed here (pressure, force, moment, fill);
+    the other outputs are evaluated by :class:`_Derived` when first read.
+    """
     g, oil, brg = solver.grid, solver.oil, solver.brg
-    zn = solver._zn
-    cosb, sinb = solver._cos[0], solver._sin[0]
-    p, _ = oil.pressure(res.p + solver._q_cav)
-    pc = np.zeros_like(p)
+    p, dpdq = oil.pressure(res.p + solver._q_cav)
+    force, moment = _force(solver, p)
+    force_c = np.zeros(2)
+    pc = None
     if brg.contact is not None:
         pc, _ = contact_pressure(brg.contact, h[0])
-    force_h, moment_h = _resultants(g, cosb, sinb, zn, p)
-    force_c, moment_c = _resultants(g, cosb, sinb, zn, pc)
+        force_c, moment_c = _resultants(g, solver._cos[0], solver._sin[0], solver._zn, pc)
+        force, moment = force + force_c, moment + moment_c
     fill = 1.0 - res.r if solver.cavitation == "jfo" else np.ones_like(p)
-    free = g.kind == FREE
-    rnet, flux_b, _ = residual(coef, res.p, res.r, with_squeeze=free)
-    inflow = tuple(float(np.sum(rnet[g.kind == k + 1])) for k in range(len(brg.supplies)))
-    side = float(np.sum(coef.gz[0] * (res.p[1] - res.p[0])))
-    side += float(np.sum(coef.gz[-1] * (res.p[-2] - res.p[-1])))
-    torque, power = _friction(solver, st, hr[0][0], p, res.p, fill, coef, pc)
-    cav_area = np.zeros_like(p)
-    cav_area[solver.bands.node_i, solver.bands.node_j] = res.cav
-    frac = float(np.sum(g.area * cav_area) / np.sum(g.area))
     for arr in (p, fill, h[0]):
         arr.setflags(write=False)
-    hmin_idx = np.unravel_index(np.argmin(h[0]), h[0].shape)
-    pmax_idx = np.unravel_index(np.argmax(p + pc), p.shape)
-    return ReynoldsSolution(
+    derived = _Derived(solver, st, h[0], hr[0][0], p, res, fill, coef, pc)
+    sol = ReynoldsSolution(
         state=st,
         cavitation=solver.cavitation,
-        force=force_h + force_c,
-        moment=moment_h + moment_c,
+        force=force,
+        moment=moment,
         pressure=p,
         film=h[0],
         fill=fill,
-        min_film=float(h[0][hmin_idx]),
-        min_film_location=(float(g.beta[hmin_idx[1]]), float(g.z[hmin_idx[0]])),
-        max_pressure=float((p + pc)[pmax_idx]),
-        max_pressure_location=(float(g.beta[pmax_idx[1]]), float(g.z[pmax_idx[0]])),
-        friction_torque=torque,
-        friction_power=power,
-        inflow=inflow,
-        side_flow=side,
-        cavitated_fraction=frac,
         contact_force=force_c,
-        circumferential_flow=flux_b.sum(axis=0),
         iterations=res.iterations,
         beta=g.beta,
         z=g.z,
         cavitated_nodes=res.cav.copy(),
+        complementarity_violations=res.violations,
+        _derived=derived,
     )
+    return sol, dpdq
+
+
+def _force(solver, p) -> tuple[np.ndarray, np.ndarray]:
+    out = film_kernels.resultants(solver.grid.area, solver._cos[0], solver._sin[0], solver._zn, p)
+    return out[:2], out[2:]
+
+
+class _Derived:
+    """Lazy outputs of one solution (held by it; the factorisation is not kept).
+
+    Pickled (or deep-copied) it evaluates every output and keeps only the values, so a
+    solution travels without its solver."""
+
+    NAMES = ("extremes", "friction", "flows", "cavitated_fraction")
+
+    def __init__(self, solver, st, h, h_r, p, res, fill, coef, pc) -> None:
+        self.solver, self.st, self.h, self.h_r, self.p = solver, st, h, h_r, p
+        self.pshift, self.r, self.cav = res.p, res.r, res.cav
+        self.fill, self.coef, self.pc = fill, coef, pc
+        self.values: dict | None = None
+
+    def __call__(self, name: str):
+        if self.values is not None:
+            return self.values[name]
+        return getattr(self, "_" + name)()
+
+    def __getstate__(self) -> dict:
+        return {"values": {name: self(name) for name in self.NAMES}}
+
+    def __setstate__(self, state: dict) -> None:
+        self.values = state["values"]
+
+    def _extremes(self):
+        g = self.solver.grid
+        ptot = self.p if self.pc is None else self.p + self.pc
+        hmin_idx = np.unravel_index(np.argmin(self.h), self.h.shape)
+        pmax_idx = np.unravel_index(np.argmax(ptot), ptot.shape)
+        return (
+            float(self.h[hmin_idx]),
+            (float(g.beta[hmin_idx[1]]), float(g.z[hmin_idx[0]])),
+            float(ptot[pmax_idx]),
+            (float(g.beta[pmax_idx[1]]), float(g.z[pmax_idx[0]])),
+        )
+
+    def _friction(self):
+        pc = np.zeros_like(self.p) if self.pc is None else self.pc
+        return _friction(self.solver, self.st, self.h_r, self.p, self.pshift, self.fill,
+                         self.coef, pc)
+
+    def _flows(self):
+        g, coef = self.solver.grid, self.coef
+        free = g.kind == FREE
+        rnet, flux_b, _ = residual(coef, self.pshift, self.r, with_squeeze=free)
+        n_sup = len(self.solver.brg.supplies)
+        inflow = tuple(float(np.sum(rnet[g.kind == k + 1])) for k in range(n_sup))
+        side = float(np.sum(coef.gz[0] * (self.pshift[1] - self.pshift[0])))
+        side += float(np.sum(coef.gz[-1] * (self.pshift[-2] - self.pshift[-1])))
+        circ = flux_b.sum(axis=0)
+        circ.setflags(write=False)
+        return inflow, side, circ
+
+    def _cavitated_fraction(self):
+        g, bm = self.solver.grid, self.solver.bands
+        cav_area = np.zeros(self.p.shape)
+        cav_area[bm.node_i, bm.node_j] = self.cav
+        return float(np.sum(g.area * cav_area) / np.sum(g.area))
 
 
 def _friction(solver, st, h_r, p, pshift, fill, coef, pc) -> tuple[float, float]:
@@ -103,35 +157,44 @@ def _friction(solver, st, h_r, p, pshift, fill, coef, pc) -> tuple[float, float]
     return torque, float(dissipation)
 
 
-def jacobian(solver, st, h, hr, coef, res, r_prev, dt, sol) -> np.ndarray:
+def jacobian(solver, st, h, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
     """4 x 8 derivative of (Fx, Fy, Mx, My) w.r.t. (ex, ey, sx, sy, vx, vy, wsx, wsy).
 
     Adjoint form of the perturbation solve (seed 000 eq. 15-21): with the final system
     A du = -dR/dx and dF = G^T du, one back-substitution with the 4 rows of G (A^T lam = G)
-    replaces 8 solves, then dF/dx_k = lam^T (-dR/dx_k).
+    replaces 8 solves, then dF/dx_k = lam^T (-dR/dx_k) (:func:`film_kernels.adjoint_jacobian`).
     """
-    from crankdyn.bearings.reynolds.solve import _derivative_rhs
-
-    g, bm, oil = solver.grid, solver.bands, solver.oil
-    rhs = _derivative_rhs(solver, st, hr, coef, res, r_prev, dt)
-    if solver.cavitation == "reynolds":
-        rhs[res.cav] = 0.0
-    _, dpdq = oil.pressure(res.p + solver._q_cav)
+    g, bm = solver.grid, solver.bands
+    cav_g = res.cav_grid
+    if cav_g is None:
+        cav_g = np.zeros((g.nz, g.ntheta), dtype=bool)
+        cav_g[bm.node_i, bm.node_j] = res.cav
+    free = solver._free
+    keep_g = free & ~cav_g if solver.cavitation == "jfo" else free
+    if solver.cavitation == "half-sommerfeld":
+        keep_g = free & (res.p > 0.0)
+    # cavitated rows of the Swift-Stieber balance are not imposed: no adjoint there
+    keep_lam = free & ~cav_g if solver.cavitation == "reynolds" else free
+    fac = res.factorisation
     weight = g.area * dpdq
-    i, j = bm.node_i, bm.node_j
-    cosb, sinb, zn = solver._cos[0][i, j], solver._sin[0][i, j], solver._zn[i, j]
-    wn = weight[i, j]
-    gmat = np.stack([-wn * cosb, -wn * sinb, wn * zn * sinb, -wn * zn * cosb], axis=1)
-    if solver.cavitation == "jfo":
-        gmat[res.cav] = 0.0
-    elif solver.cavitation == "half-sommerfeld":
-        gmat[res.p[i, j] <= 0.0] = 0.0
-    gmat[bm.fixed] = 0.0
-    lam = res.factorisation.solve(gmat, transpose=True)
-    jac = lam.T @ rhs
+    b = film_kernels.adjoint_rhs(weight, solver._cos[0], solver._sin[0], solver._zn, keep_g,
+                            bm.position, bm.n)
+    if fac.kind == "lu":
+        kernels.lu_solve_transpose(fac.factor, fac.k, b)
+    else:
+        b[:, bm.pos] = fac.solve(b[:, bm.pos].T, transpose=True).T
+    lam_grid = film_kernels.band_to_grid(b, bm.position, keep_lam)
+    p = res.p if res.p_system is None else res.p_system
+    ubar = 0.5 * solver.brg.radius * (st.omega_journal + st.omega_shell)
+    rp = solver._zeros if r_prev is None else r_prev
+    inv_dt = 0.0 if dt is None else 1.0 / dt
+    sn, se, sf = solver._sens
+    jac = film_kernels.adjoint_jacobian(
+        lam_grid, p, res.r, rp, inv_dt, coef.gb, coef.gz, hr[1][0], hr[2][0], hr[1][1],
+        hr[2][1], hr[0][1], se, sf, sn, g.row_width, g.area, ubar, coef.east_upwind,
+    )
     if solver.brg.contact is not None:
         _, dpc = contact_pressure(solver.brg.contact, h[0])
-        sn = solver._sens[0]
         dpx = dpc * sn  # (4, nz, ntheta)
         f, m = _resultants(g, solver._cos[0], solver._sin[0], solver._zn, np.moveaxis(dpx, 0, -1))
         jac[:, :4] += np.vstack([f, m])

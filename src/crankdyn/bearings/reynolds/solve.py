@@ -21,7 +21,9 @@ from crankdyn.bearings.film import film, film_rate, film_sensitivities
 from crankdyn.bearings.geometry import JournalBearing
 from crankdyn.bearings.kinematics import JournalState
 from crankdyn.bearings.reynolds import cavitation as cav_models
+from crankdyn.bearings.reynolds import film_kernels
 from crankdyn.bearings.reynolds.assemble import (
+    Coefficients,
     build_band_map,
     coefficients_from_film,
 )
@@ -73,12 +75,18 @@ class Solver:
         zf = 0.5 * (g.z[:-1] + g.z[1:])
         self._zf, self._bf = np.meshgrid(zf, g.beta, indexing="ij")
         self._delta = None
+        self._delta_faces = (None, None, None)
         if deformation is not None:
             d = np.array(deformation, dtype=float)
             if d.shape != (g.nz, g.ntheta) or not np.all(np.isfinite(d)):
                 raise BearingError("deformation", f"must be finite, shape {(g.nz, g.ntheta)}")
             d.setflags(write=False)
             self._delta = d
+            self._delta_faces = (d, 0.5 * (d + np.roll(d, -1, axis=1)), 0.5 * (d[:-1] + d[1:]))
+        self._zeros = np.zeros((g.nz, g.ntheta))
+        self._unit = (np.ones((g.nz, g.ntheta)), np.ones((g.nz - 1, g.ntheta)))
+        for arr in (self._zeros, *self._unit):
+            arr.setflags(write=False)
         self._cos = (np.cos(self._bn), np.cos(self._be), np.cos(self._bf))
         self._sin = (np.sin(self._bn), np.sin(self._be), np.sin(self._bf))
         self._sens = (
@@ -86,6 +94,10 @@ class Solver:
             film_sensitivities(self._be, self._zn),
             film_sensitivities(self._bf, self._zf),
         )
+        self._stacked = _stack_faces(self)
+        self._free = np.zeros((g.nz, g.ntheta), dtype=bool)  # interior, not Dirichlet
+        self._free[1:-1] = g.kind[1:-1] == FREE
+        self._free.setflags(write=False)
         q_cav = float(oil.reduced(oil.cavitation_pressure))
         pd = np.where(g.kind == FREE, 0.0, oil.reduced(g.supply_pressure) - q_cav)
         pd[g.kind == AMBIENT] = float(oil.reduced(0.0)) - q_cav
@@ -97,15 +109,12 @@ class Solver:
 
     # ------------------------------------------------------------------ films
     def _films(self, st: JournalState):
-        c, d = self.brg.clearance, self._delta
-        dn = d
-        de = None if d is None else 0.5 * (d + np.roll(d, -1, axis=1))
-        dnorth = None if d is None else 0.5 * (d[:-1] + d[1:])
-        cs, sn = self._cos, self._sin
+        c = self.brg.clearance
+        cs, sn, dl = self._cos, self._sin, self._delta_faces
         h = (
-            film(c, st, cs[0], sn[0], self._zn, dn),
-            film(c, st, cs[1], sn[1], self._zn, de),
-            film(c, st, cs[2], sn[2], self._zf, dnorth),
+            film(c, st, cs[0], sn[0], self._zn, dl[0]),
+            film(c, st, cs[1], sn[1], self._zn, dl[1]),
+            film(c, st, cs[2], sn[2], self._zf, dl[2]),
         )
         if self.brg.contact is None:
             hmin = min(float(x.min()) for x in h)
@@ -116,8 +125,42 @@ class Solver:
                     f"{st.eccentricity:.4e} m vs clearance {c:.4e} m); give the bearing a "
                     "contact model (GreenwoodTripp) to allow contact",
                 )
+            one, one_f = self._unit
+            return h, ((h[0], one), (h[1], one), (h[2], one_f))
         hr = tuple(regularised_film(self.brg.contact, x) for x in h)
+        if not all(np.all(x[0] > 0.0) and np.all(np.isfinite(x[0])) for x in hr):
+            # (h + sqrt(h^2 + 4 h0^2)) / 2 rounds to 0 once |h| > ~1e8 h0: a state metres
+            # outside the clearance (a diverging Newton iterate); no film conductance left
+            raise SolverError(
+                f"{self.brg.name}: regularised film underflows (eccentricity "
+                f"{st.eccentricity:.4e} m vs clearance {c:.4e} m): state far outside the "
+                "clearance",
+                bearing=self.brg.name,
+                residual=float(st.eccentricity / c),
+            )
         return h, hr
+
+    def _film_state(self, st, r_prev, dt):
+        """Films (raw, regularised with d/dh) and FV coefficients at ``st``."""
+        if self.brg.contact is not None:
+            h, hr = self._films(st)
+            return h, hr, self._coefficients(st, hr, r_prev, dt)
+        g, c = self.grid, self.brg.clearance
+        cos3, sin3, zf, delta3 = self._stacked
+        kin = (st.ex, st.ey, st.sx, st.sy, st.vx, st.vy, st.wsx, st.wsy)
+        rp = self._zeros if r_prev is None else r_prev
+        inv_dt = 0.0 if dt is None else 1.0 / dt
+        ubar = 0.5 * self.brg.radius * (st.omega_journal + st.omega_shell)
+        hh, gb, gz, cb, sq0, sqr, hmin = film_kernels.film_coefficients(
+            c, kin, cos3, sin3, self._zn, zf, delta3, g.row_width, g.dx, g.dz,
+            self.oil.viscosity, ubar, g.area, rp, inv_dt,
+        )
+        if not hmin > 0.0:
+            self._films(st)  # raises the touching-shell error
+        h = (hh[0], hh[1], hh[2, :-1])
+        one, one_f = self._unit
+        coef = Coefficients(gb, gz, cb, sq0, sqr, ubar >= 0.0)
+        return h, ((h[0], one), (h[1], one), (h[2], one_f)), coef
 
     def _coefficients(self, st, hr, r_prev, dt):
         ubar = 0.5 * self.brg.radius * (st.omega_journal + st.omega_shell)
@@ -133,6 +176,7 @@ class Solver:
         previous: ReynoldsSolution | None = None,
         dt: float | None = None,
         guess: ReynoldsSolution | None = None,
+        fixed_set: bool = False,
     ) -> ReynoldsSolution:
         """Film solution at ``st``.
 
@@ -143,11 +187,17 @@ class Solver:
         (the solver remembers it weakly per ``previous``), so the Newton iterates of one time
         step start from their predecessor's set. The converged set does not depend on the
         start (the complementarity solution is unique), only the iteration count does.
+
+        With ``fixed_set=True`` the cavitation set of ``guess`` (else of ``previous``'s
+        memo / ``previous``) is held: one linear solve at that set, no active-set update
+        (JFO and Swift-Stieber; half-Sommerfeld has no set to hold). The result is the
+        exact solution of the balance at that set; where the set is not the converged
+        one it breaks complementarity at ``sol.complementarity_violations`` nodes.
         """
-        sol, _ = self._solve(st, previous, dt, guess)
+        sol, _ = self._solve(st, previous, dt, guess, fixed_set)
         return sol
 
-    def _solve(self, st, previous, dt, guess=None):
+    def _solve(self, st, previous, dt, guess=None, fixed_set=False):
         if not isinstance(st, JournalState):
             raise BearingError("state", f"must be a JournalState, got {type(st).__name__}")
         for name, s in (("previous", previous), ("guess", guess)):
@@ -169,23 +219,24 @@ class Solver:
             cav0 = guess.cavitated_nodes
         elif previous is not None:
             cav0 = self._recent.get(previous, previous.cavitated_nodes)
-        h, hr, coef, res = self._active(st, cav0, r_prev, dt)
-        if previous is not None:
+        if fixed_set and cav0 is None:
+            raise BearingError("fixed_set", "needs a guess or previous solution to hold its set")
+        h, hr, coef, res = self._active(st, cav0, r_prev, dt, bool(fixed_set))
+        if previous is not None and not fixed_set:
             self._recent[previous] = res.cav
         from crankdyn.bearings.reynolds.outputs import assemble_solution
 
-        sol = assemble_solution(self, st, h, hr, coef, res)
-        return sol, (h, hr, coef, res, r_prev, dt)
+        sol, dpdq = assemble_solution(self, st, h, hr, coef, res)
+        return sol, (h, hr, coef, res, r_prev, dt, dpdq)
 
-    def _active(self, st, cav0, r_prev, dt):
+    def _active(self, st, cav0, r_prev, dt, fixed_set=False):
         """Films, coefficients and converged active-set result at ``st``.
 
         Without a warm start the active set is first found on a grid coarser by two in
         each direction (recursively) and injected here: each active-set iteration moves a
         free boundary by about one node, so the cascade needs only a few fine iterations.
         """
-        h, hr = self._films(st)
-        coef = self._coefficients(st, hr, r_prev, dt)
+        h, hr, coef = self._film_state(st, r_prev, dt)
         if cav0 is None and self.cavitation != "half-sommerfeld" and r_prev is None:
             coarse = self._coarse_solver()
             if coarse is not None:
@@ -195,9 +246,9 @@ class Solver:
                 except (BearingError, SolverError):
                     cav0 = None  # the fine grid decides; the cascade is only a guess
         if self.cavitation == "jfo":
-            res = cav_models.jfo(coef, self.bands, self._p_fixed, cav0)
+            res = cav_models.jfo(coef, self.bands, self._p_fixed, cav0, fixed_set)
         elif self.cavitation == "reynolds":
-            res = cav_models.swift_stieber(coef, self.bands, self._p_fixed, cav0)
+            res = cav_models.swift_stieber(coef, self.bands, self._p_fixed, cav0, fixed_set)
         else:
             res = cav_models.half_sommerfeld(coef, self.bands, self._p_fixed)
         return h, hr, coef, res
@@ -232,6 +283,7 @@ class Solver:
         previous: ReynoldsSolution | None = None,
         dt: float | None = None,
         guess: ReynoldsSolution | None = None,
+        fixed_set: bool = False,
     ) -> tuple[np.ndarray, np.ndarray, ReynoldsSolution]:
         """Generalized force (Fx, Fy, Mx, My), its 4 x 8 Jacobian and the solution.
 
@@ -240,42 +292,27 @@ class Solver:
         discrete force wherever the active set does not change. ``previous``, ``dt`` and
         ``guess`` as in :meth:`solve`; with ``previous`` and ``dt`` (transient JFO) the
         derivative includes the fill storage term ``h (r - r_prev) / dt`` and the upwind fill
-        transport at the converged set, the previous fill being held fixed.
+        transport at the converged set, the previous fill being held fixed. With
+        ``fixed_set=True`` (see :meth:`solve`) the force and its exact Jacobian are those of
+        the held set, with one factorisation.
         """
-        sol, (h, hr, coef, res, r_prev, dt) = self._solve(st, previous, dt, guess)
+        sol, (h, hr, coef, res, r_prev, dt, dpdq) = self._solve(st, previous, dt, guess, fixed_set)
         from crankdyn.bearings.reynolds.outputs import jacobian
 
-        jac = jacobian(self, st, h, hr, coef, res, r_prev, dt, sol)
+        jac = jacobian(self, st, h, hr, coef, res, r_prev, dt, dpdq)
         return sol.generalized_force, jac, sol
 
 
-def _derivative_rhs(solver, st, hr, coef, res, r_prev, dt):
-    """-dR/dx_k at the interior nodes (n, 8) for the 4 positions and 4 velocities.
-
-    Vectorised over the directions: positions move the films (conductances, Couette face
-    fluxes and, in a transient JFO step, the fill storage); velocities only the squeeze.
-    """
-    g, bm = solver.grid, solver.bands
-    ubar = 0.5 * solver.brg.radius * (st.omega_journal + st.omega_shell)
-    sn, se, sf = solver._sens
-    p = res.p if res.p_system is None else res.p_system
-    r = res.r
-    dh_e = se * hr[1][1]  # (4, nz, ntheta)
-    dh_f = sf * hr[2][1]
-    r_up = r if coef.east_upwind else np.roll(r, -1, axis=1)
-    dp_b = p - np.roll(p, -1, axis=1)
-    w = g.row_width[:, None]
-    flux_b = (3.0 * coef.gb / hr[1][0]) * dh_e * dp_b + ubar * w * dh_e * (1.0 - r_up)
-    flux_z = (3.0 * coef.gz / hr[2][0]) * dh_f * (p[:-1] - p[1:])
-    dres = np.empty((8, g.nz, g.ntheta))
-    dres[:4] = flux_b - np.roll(flux_b, 1, axis=2)
-    dres[:4, :-1] += flux_z
-    dres[:4, 1:] -= flux_z
-    area = g.area
-    if dt is not None:
-        rp = 0.0 if r_prev is None else r_prev
-        dres[:4] += area * sn * hr[0][1] * (rp - r) / dt
-    dres[4:] = area * (1.0 - r) * sn
-    out = -dres[:, bm.node_i, bm.node_j].T
-    out[bm.fixed] = 0.0
-    return out
+def _stack_faces(solver: Solver) -> tuple[np.ndarray, ...]:
+    """cos, sin, axial place and deformation at nodes, east and north faces, stacked
+    (3, nz, ntheta) for :func:`film_kernels.film_coefficients` (north values in rows < nz-1)."""
+    nz, nt = solver.grid.nz, solver.grid.ntheta
+    cos3, sin3, delta3 = np.zeros((3, nz, nt)), np.zeros((3, nz, nt)), np.zeros((3, nz, nt))
+    for f in range(3):
+        rows = nz if f < 2 else nz - 1
+        cos3[f, :rows], sin3[f, :rows] = solver._cos[f], solver._sin[f]
+        if solver._delta_faces[f] is not None:
+            delta3[f, :rows] = solver._delta_faces[f]
+    zf = np.zeros((nz, nt))
+    zf[:-1] = solver._zf
+    return cos3, sin3, zf, delta3
