@@ -5,7 +5,7 @@ Jacobian and film history, and the Ocvirk short bearing."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -29,7 +29,16 @@ class ReynoldsBearing:
     ``previous`` (the solution at the last converged step) warm-starts the cavitation
     active set and, with ``transient`` and the step ``dt``, supplies the JFO fill history.
     A private memo of the last solves makes output evaluation at a converged state free.
+
+    ``held_set`` (default): the first solve of a time step iterates the active set to
+    convergence; every later Newton iterate holds the set that one active-set update of
+    the last solution proposes (``fixed_set=True``: one factorisation, the exact force and
+    Jacobian of that set), so journal and cavitation boundary converge together
+    (semi-smooth Newton) and :meth:`settled` reports whether the set has stopped moving.
+    After ``MAX_HELD`` held solves in one step the set is solved for again.
     """
+
+    MAX_HELD = 12
 
     bearing: Any
     oil: Any
@@ -38,6 +47,7 @@ class ReynoldsBearing:
     transient: bool = True
     previous: Any = None
     dt: float | None = None
+    held_set: bool = True
     _memo: dict = field(default_factory=dict, repr=False)
 
     def _solve(self, z: np.ndarray, zd: np.ndarray, omega: float):
@@ -47,11 +57,30 @@ class ReynoldsBearing:
             from crankdyn.bearings import reynolds
 
             solver = reynolds.get_solver(self.bearing, self.oil, self.grid, self.cavitation)
-            hit = solver.force_and_jacobian(_state(z, zd, omega), self.previous, self.dt)
-            if len(self._memo) >= 6:
-                self._memo.pop(next(iter(self._memo)))
+            last, n_held = self._memo.get("last"), self._memo.get("held", 0)
+            st = _state(z, zd, omega)
+            if self.held_set and last is not None and n_held < self.MAX_HELD:
+                held = replace(last, cavitated_nodes=last.proposed_cavitated_nodes)
+                hit = solver.force_and_jacobian(st, self.previous, self.dt, guess=held,
+                                                fixed_set=True)
+                self._memo["held"] = n_held + 1
+            else:
+                hit = solver.force_and_jacobian(st, self.previous, self.dt)
+            self._memo["last"] = hit[2]
+            states = [k for k in self._memo if isinstance(k, bytes)]
+            if len(states) >= 6:
+                self._memo.pop(states[0])
             self._memo[key] = hit
         return hit
+
+    def settled(self, z, zd, omega) -> bool:
+        """Whether the solution at ``(z, zd)`` satisfies complementarity (its cavitation set
+        is the converged one, not merely held). If not, that solution is forgotten, so the
+        next evaluation at this state, too, holds the set it proposes."""
+        if self._solve(z, zd, omega)[2].complementarity_violations == 0:
+            return True
+        self._memo.pop(_key(z, zd, omega), None)
+        return False
 
     def evaluate(self, z, zd, omega):
         """(Fx, Fy, Mx, My) and its derivatives w.r.t. position and velocity."""
@@ -70,7 +99,8 @@ class ReynoldsBearing:
         """This bearing with the converged solution at ``(z, zd)`` as its history."""
         sol = self._solve(z, zd, omega)[2]
         return ReynoldsBearing(self.bearing, self.oil, self.grid, self.cavitation,
-                               self.transient, sol, h if self.transient else None)
+                               self.transient, sol, h if self.transient else None,
+                               self.held_set)
 
     def fields(self, z, zd, omega) -> dict[str, np.ndarray]:
         """Pressure and film of the solution at ``(z, zd)`` on the solver's grid.

@@ -215,6 +215,16 @@ class CoupledSystem:
         e, ed = self.eccentricity(t, x, xd)
         return self._bearing_states(self.theta0 + self.omega * t, e, ed)
 
+    def settled(self, t: float, x: np.ndarray, xd: np.ndarray) -> bool:
+        """Whether every film bearing's solution at this state is a converged one (a bearing
+        holding a cavitation set during the Newton loop reports whether the set still
+        moves); :mod:`crankdyn.system.newmark` accepts a step only when it is."""
+        if not any(hasattr(b, "settled") for b in self.bearings):
+            return True
+        return all(b.settled(z, zd, self.omega)
+                   for b, (z, zd) in zip(self.bearings, self.bearing_states(t, x, xd),
+                                         strict=True) if hasattr(b, "settled"))
+
     def _bearing_states(self, theta: float, e: np.ndarray,
                         ed: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """Fixed-frame ``(z, z_dot)`` of every bearing from rotating point values."""

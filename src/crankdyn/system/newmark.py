@@ -268,11 +268,13 @@ def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
         lu = cache["lu"]
     fresh = lu is None
     last_du = np.inf
+    settled = getattr(system, "settled", None)   # e.g. bearings still moving a held set
     for it in range(opt.max_iter + 1):
         u_scale = max(np.linalg.norm(u - s.u), u_step, 1e-300)
         at_round_off = last_du <= 64 * np.finfo(float).eps * (np.linalg.norm(u) + 1e-300)
-        if rel <= opt.rtol or (it > 0 and (at_round_off or (last_du <= opt.utol * u_scale
-                                                          and rel <= 1e3 * opt.rtol))):
+        done = rel <= opt.rtol or (it > 0 and (at_round_off or (last_du <= opt.utol * u_scale
+                                                               and rel <= 1e3 * opt.rtol)))
+        if done and (settled is None or settled(t1, u, v)):
             return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g),
                          u_prev=s.u, h_prev=h), it, rel
         if it == opt.max_iter:

@@ -101,6 +101,7 @@ class ActiveSetResult:
     p_system: np.ndarray | None = None  # unclamped linear solution (half-Sommerfeld only)
     violations: int = 0  # nodes violating complementarity (held set only)
     cav_grid: np.ndarray | None = None  # (nz, ntheta) bool: cav on the grid (JFO)
+    next_cav: np.ndarray | None = None  # (n,) set the active-set update proposes (held set)
 
 
 def _scatter(bm: BandMap, shape: tuple[int, int], values: np.ndarray) -> np.ndarray:
@@ -163,7 +164,8 @@ def swift_stieber(
         new &= ~bm.fixed
         if fixed_set:  # the linear solution at the held set, unclamped
             violations = int(np.count_nonzero(new != cav))
-            return ActiveSetResult(p, zeros, cav, it, fac, np.ones(n), violations=violations)
+            return ActiveSetResult(p, zeros, cav, it, fac, np.ones(n), violations=violations,
+                                   next_cav=new)
         if np.array_equal(new, cav):
             return ActiveSetResult(np.maximum(p, 0.0), zeros, cav, it, fac, np.ones(n))
         cav = new
@@ -199,7 +201,7 @@ def jfo(coef, bm, p_fixed, cav0: np.ndarray | None, fixed_set: bool = False) -> 
             p, r = kernels.jfo_fields(u_sol, cav_g, bm.fixed_grid, bm.position, sigma,
                                       degenerate, p_fixed)
             return ActiveSetResult(p, r, cav_g[i, j], it, fac, sigma[i, j],
-                                   violations=changed, cav_grid=cav_g)
+                                   violations=changed, cav_grid=cav_g, next_cav=new[i, j])
         cav_g = new
     raise SolverError("JFO active set did not converge", residual=float(cav_g.sum()))
 

@@ -58,6 +58,8 @@ def assemble_solution(solver, st, h, hr, coef, res) -> tuple[ReynoldsSolution, n
         z=g.z,
         cavitated_nodes=res.cav.copy(),
         complementarity_violations=res.violations,
+        proposed_cavitated_nodes=(res.cav.copy() if res.next_cav is None
+                                  else np.array(res.next_cav, dtype=bool)),
         _derived=derived,
     )
     return sol, dpdq

@@ -40,6 +40,10 @@ class ReynoldsSolution:
         node or r = 1 - theta < 0 on a cavitated one (JFO), resp. a full-film node with
         P < 0 or a cavitated one with inflow (Swift-Stieber). Always 0 for a converged
         solve; may be > 0 for ``fixed_set=True``, where the set was held, not solved for.
+    proposed_cavitated_nodes
+        The set one active-set update proposes from this solution (``cavitated_nodes``
+        itself when there are no violations): the set to hold at the next Newton iterate
+        of a coupled run, which so converges the active set and the journal together.
 
     Derived (computed on first access, then cached): ``min_film`` and
     ``min_film_location`` (smallest nodal film [m] and its (beta [rad], z [m])),
@@ -64,6 +68,7 @@ class ReynoldsSolution:
     z: np.ndarray
     cavitated_nodes: np.ndarray
     complementarity_violations: int = 0
+    proposed_cavitated_nodes: np.ndarray | None = None
     _derived: Any = field(default=None, repr=False)  # callable(name) -> derived output
 
     @property
