@@ -7,6 +7,12 @@ new path solves the same discrete equations another way (numba band LU with a th
 pivot test instead of gbtrf, adjoint Jacobian summed by parts), so values agree to round-off:
 forces are sums of +-1e6 Pa nodal terms cancelling to ~1e3 N, so relative differences of
 ~1e-13 are seen; rtol 1e-10 leaves three digits of margin and fails on any real change.
+
+The transient JFO entry was recomputed (same call) when the fill storage became upwind in
+time (the previous fill in the squeeze term where the film closes,
+``assemble.coefficients_from_film``): it moved the force by 5e-10 and the Jacobian by 2e-10
+relative at this state; the numba coefficients agree with the numpy
+``coefficients_from_film`` to 2e-16 (checked when recomputing).
 """
 
 from __future__ import annotations
@@ -52,21 +58,21 @@ S2 = JournalState(ex=-4.0e-6, ey=-2.2e-5, sy=3e-6, vx=-1e-3, vy=-3e-3,
                   omega_journal=OMEGA)  # eccentricity ratio 0.89
 
 REFERENCE = {  # before the speed-up; "transient": S1 with previous = steady S0 and DT
-    ("jfo", "transient"): {
-        "force": [-672.1935770560867, 47742.49055271021, -1.6823326244306287,
-                  -0.2233547255858594],
+    ("jfo", "transient"): {  # recomputed after the fill-storage form changed (see above)
+        "force": [-672.1935942880973, 47742.49055034119, -1.6823326237375853,
+                  -0.22335472810843507],
         "jacobian": [
-            [-3278345498.179914, 4038371275.9117355, -140781.57717641589, 305957.3331957583,
-             -2433060.98793997, 4869138.979630705, -72.64019712494392, 230.7814967852241],
-            [16669259190.793001, -70354006266.36397, 704438.496524632, -2911286.772623034,
-             5528282.320492049, -55405882.298466645, 288.49324147413415, -1709.1650728911422],
-            [-904788.1469046255, 3406679.8536960613, -79910.96461894953, 497399.39900883316,
-             -337.9319709718175, 2399.5252551889307, -23.692939551589703, 219.72979198210442],
-            [-172114.96360536088, 370336.57743423636, -28606.925850926047, 26488.635153397518,
-             -90.0021672359391, 322.6169345588242, -15.983208152411537, 22.738727163000764],
+            [-3278345539.019954, 4038371280.5084352, -140781.57762580406, 305957.33315191127,
+             -2433060.9560197257, 4869138.984662584, -72.64019942931249, 230.78149628296993],
+            [16669259182.256008, -70354006266.119, 704438.4964075489, -2911286.772641636,
+             5528282.327912859, -55405882.29634312, 288.493240815297, -1709.1650730346937],
+            [-904788.1467790167, 3406679.8537148926, -79910.96455635491, 497399.39899812726,
+             -337.9319704349866, 2399.525255304704, -23.692939642081924, 219.7297919520414],
+            [-172114.96409460471, 370336.5773886264, -28606.926089163775, 26488.63520593945,
+             -90.00216911067498, 322.61693414963855, -15.983207859326324, 22.738727230769076],
         ],
-        "iterations": 4, "cavitated": 435, "friction_power": 1493.1051773160916,
-        "side_flow": 6.520099908865522e-06,
+        "iterations": 4, "cavitated": 435, "friction_power": 1493.1055456774523,
+        "side_flow": 6.52009990886552e-06,
     },
     ("jfo", "steady"): {
         "force": [475731.5066611522, 1681284.9810463532, 84.40333799777545, -21.14072530956514],

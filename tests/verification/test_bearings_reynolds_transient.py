@@ -6,6 +6,7 @@ import dataclasses
 import math
 
 import numpy as np
+import pytest
 from numpy.testing import assert_allclose
 
 from crankdyn.bearings import CircumferentialGroove, JournalBearing, JournalState, Oil, reynolds
@@ -100,3 +101,46 @@ def test_guess_of_another_grid_is_refused():
         solver.force_and_jacobian(_orbit(1), guess=other)
     with pytest.raises(BearingError, match="previous"):
         solver.solve(_orbit(1), previous="not a solution", dt=DT)
+
+
+def test_fill_storage_is_upwind_in_time_and_keeps_cavitated_columns_dominant():
+    """Backward step of the fill storage d(theta h)/dt = h (theta - theta_prev)/dt
+    + theta* hdot with theta* the new fill where the film opens and the previous fill where
+    it closes (assemble.coefficients_from_film). Where it closes this is conservative with
+    the film one step back along the velocity, A [theta h - theta_prev (h - hdot dt)] / dt
+    exactly (algebra: checked to round-off); the coefficient of r is > 0 everywhere, also
+    where the film closes within one step (hdot < -h/dt)."""
+    from crankdyn.bearings.reynolds.assemble import coefficients_from_film
+
+    solver = reynolds.Solver(V6, OIL, grid=GRID, cavitation="jfo")
+    g = solver.grid
+    rng = np.random.default_rng(3)
+    h = C * (0.3 + rng.random((g.nz, g.ntheta)))
+    hdot = 3.0 * h / DT * (rng.random((g.nz, g.ntheta)) - 0.7)   # -2.1 .. 0.9 h per step
+    r_prev, r = 0.5 * rng.random(h.shape), 0.5 * rng.random(h.shape)
+    coef = coefficients_from_film(g, OIL.viscosity, 1.0, h, h, h[:-1], hdot, r_prev, DT)
+    storage = coef.squeeze0 - coef.squeeze_r * r
+    theta, theta_prev = 1 - r, 1 - r_prev
+    closing = g.area * (theta * h - theta_prev * (h - hdot * DT)) / DT
+    opening = g.area * (h * (theta - theta_prev) / DT + theta * hdot)
+    exact = np.where(hdot > 0, opening, closing)
+    assert_allclose(storage, exact, rtol=1e-12, atol=1e-12 * np.abs(exact).max())
+    assert np.all(coef.squeeze_r > 0.0)
+    assert np.any(hdot < -h / DT)      # the case where the implicit form loses dominance
+
+
+@pytest.mark.parametrize("speed", [1.0, 2.0, 4.0])
+@pytest.mark.parametrize("direction", [-1.2, 0.3, 2.0])
+def test_fast_squeeze_converges_with_fill_in_range(speed, direction):
+    """A journal moving ``speed`` clearances per 1 deg step from a cavitated history (towards
+    the shell at -1.2 and 0.3 rad, away at 2.0): the active set converges and the fill stays
+    in [0, 1]. Measured before the upwind-in-time storage: SolverError (set cycling) at
+    speeds 1 and 2 towards the shell; fill down to -5 with theta_prev throughout."""
+    solver = reynolds.Solver(V6, OIL, grid=GRID, cavitation="jfo")
+    prev = solver.solve(_orbit(0))
+    v = speed * C / DT
+    fast = _orbit(1).with_velocity([v * math.cos(direction), v * math.sin(direction)])
+    sol = solver.solve(fast, prev, DT)
+    assert sol.iterations <= 10
+    assert np.all((sol.fill >= 0.0) & (sol.fill <= 1.0 + 1e-12))
+    assert np.all(np.isfinite(sol.generalized_force))

@@ -57,9 +57,18 @@ def coefficients_from_film(
         squeeze0 = area * hdot
         squeeze_r = area * hdot
     else:
+        # fill storage of one backward step, d(theta h)/dt ~ h (theta - theta_prev)/dt
+        # + theta* hdot, with theta* the new fill where the film opens (hdot > 0) and the
+        # previous fill where it closes: then the coefficient of r, A (max(hdot, 0) + h/dt),
+        # is > 0 everywhere and every cavitated column diagonally dominant (theta* = theta
+        # throughout loses that where the film closes within a step, hdot < -h/dt, and the
+        # active set cycles; theta* = theta_prev throughout drives the fill of a fast
+        # opening film below 0). Where the film closes the form is conservative with the
+        # film one step back along the velocity, A [theta h - theta_prev (h - hdot dt)] / dt.
         rp = 0.0 if r_prev is None else r_prev
-        squeeze0 = area * (hdot + h_node * rp / dt)
-        squeeze_r = area * (hdot + h_node / dt)
+        opening = hdot > 0.0
+        squeeze0 = area * (np.where(opening, 1.0, 1.0 - rp) * hdot + h_node * rp / dt)
+        squeeze_r = area * (np.where(opening, hdot, 0.0) + h_node / dt)
     return Coefficients(gb, gz, cb, squeeze0, squeeze_r, ubar >= 0.0)
 
 

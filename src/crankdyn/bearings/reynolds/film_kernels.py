@@ -86,14 +86,19 @@ def film_coefficients(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx,
                 sq0[i, j] = a * hdot
                 sqr[i, j] = a * hdot
             else:
-                hn0 = h[0, i, j]
-                sq0[i, j] = a * (hdot + hn0 * r_prev[i, j] * inv_dt)
-                sqr[i, j] = a * (hdot + hn0 * inv_dt)
+                hn0 = h[0, i, j]   # fill storage, see assemble.coefficients_from_film
+                rp = r_prev[i, j]
+                if hdot > 0.0:     # opening film: fill at the new time
+                    sq0[i, j] = a * (hdot + hn0 * rp * inv_dt)
+                    sqr[i, j] = a * (hdot + hn0 * inv_dt)
+                else:              # closing film: fill of the step before
+                    sq0[i, j] = a * ((1.0 - rp) * hdot + hn0 * rp * inv_dt)
+                    sqr[i, j] = a * hn0 * inv_dt
     return h, gb, gz, cb, sq0, sqr, hmin
 
 
 @njit(cache=True)
-def adjoint_jacobian(lam, p, r, rp, inv_dt, gb, gz, hr_e, hr_n, dhr_e, dhr_n, dhr_node,
+def adjoint_jacobian(lam, p, r, rp, hdot, inv_dt, gb, gz, hr_e, hr_n, dhr_e, dhr_n, dhr_node,
                      se, sf, sn, row_width, area, ubar, east_upwind):
     """``-sum_n lam_n dR_n/dx_d``: the 4 x 8 force Jacobian from the adjoint ``lam``.
 
@@ -101,7 +106,8 @@ def adjoint_jacobian(lam, p, r, rp, inv_dt, gb, gz, hr_e, hr_n, dhr_e, dhr_n, dh
     parts (a face flux leaves one control volume and enters its neighbour), so each face
     is visited once. Positions (d < 4) move the films: conductances, Couette fluxes and,
     with ``inv_dt > 0``, the fill storage ``h (r - r_prev) / dt``; velocities only the
-    squeeze ``A hdot (1 - r)``.
+    squeeze ``A hdot (1 - r)``, in a transient step ``A hdot (1 - r_prev)`` where the film
+    closes (``hdot <= 0``, see ``assemble.coefficients_from_film``).
     """
     nz, nt = p.shape
     jac = np.zeros((4, 8))
@@ -118,7 +124,8 @@ def adjoint_jacobian(lam, p, r, rp, inv_dt, gb, gz, hr_e, hr_n, dhr_e, dhr_n, dh
             if has_n:
                 kz = 3.0 * gz[i, j] / hr_n[i, j] * (p[i, j] - p[i + 1, j])
             st = area[i, j] * dhr_node[i, j] * (rp[i, j] - r[i, j]) * inv_dt
-            sv = area[i, j] * (1.0 - r[i, j])
+            closing = inv_dt > 0.0 and hdot[i, j] <= 0.0
+            sv = area[i, j] * (1.0 - (rp[i, j] if closing else r[i, j]))
             for d in range(4):  # this node's faces and volume, per direction
                 fb[d] = (kb + cbb) * se[d, i, j] * dhr_e[i, j]
                 fz[d] = kz * sf[d, i, j] * dhr_n[i, j] if has_n else 0.0

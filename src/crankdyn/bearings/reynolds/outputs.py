@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from crankdyn.bearings.contact import contact_pressure
+from crankdyn.bearings.film import film_rate
 from crankdyn.bearings.reynolds import film_kernels, kernels
 from crankdyn.bearings.reynolds.assemble import residual
 from crankdyn.bearings.reynolds.grid import FREE
@@ -191,8 +192,9 @@ def jacobian(solver, st, h, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
     rp = solver._zeros if r_prev is None else r_prev
     inv_dt = 0.0 if dt is None else 1.0 / dt
     sn, se, sf = solver._sens
+    hdot = film_rate(st, solver._cos[0], solver._sin[0], solver._zn) if dt else solver._zeros
     jac = film_kernels.adjoint_jacobian(
-        lam_grid, p, res.r, rp, inv_dt, coef.gb, coef.gz, hr[1][0], hr[2][0], hr[1][1],
+        lam_grid, p, res.r, rp, hdot, inv_dt, coef.gb, coef.gz, hr[1][0], hr[2][0], hr[1][1],
         hr[2][1], hr[0][1], se, sf, sn, g.row_width, g.area, ubar, coef.east_upwind,
     )
     if solver.brg.contact is not None:
