@@ -18,6 +18,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")   # one core, before numpy loads BLAS
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import json  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -56,6 +57,9 @@ def main() -> None:
     parser.add_argument("--alpha", type=float, default=-0.05)
     parser.add_argument("--rtol", type=float, default=None,
                         help="Newton tolerance (default: the model's solver.newton_tolerance)")
+    parser.add_argument("--exact-sets", action="store_true",
+                        help="solve every bearing's active set to convergence at every Newton "
+                             "iterate instead of holding the proposed set (the default)")
     args = parser.parse_args()
 
     import crankdyn as cd
@@ -74,6 +78,9 @@ def main() -> None:
             update={"pressure_viscosity": args.pressure_viscosity})
     model = model.model_copy(update=updates)
     system, info = build_system(model)
+    if args.exact_sets:
+        system = dataclasses.replace(system, bearings=tuple(
+            dataclasses.replace(b, held_set=False) for b in system.bearings))
     t_build = time.perf_counter() - t0
     n_steps = round(args.degrees / model.solver.step)
     rtol = model.solver.newton_tolerance if args.rtol is None else args.rtol
@@ -109,6 +116,7 @@ def main() -> None:
         "bearing_solves_per_step": (round(n_b * (float(np.mean(its)) + 1.0), 2)
                                     if its else None),
         "hht_alpha": args.alpha, "newton_rtol": rtol, "failed": failed,
+        "active_sets": "exact" if args.exact_sets else "held",
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
     }
     print(json.dumps(out, indent=2))

@@ -7,7 +7,8 @@ from numpy.testing import assert_allclose
 
 from crankdyn.errors import ConfigError, ReductionError
 from crankdyn.reduction import Basis, craig_bampton, guyan, ritz_vectors
-from crankdyn.reduction.base import check_dofs, factorize
+from crankdyn.reduction.base import check_dofs, factorize, factorize_indefinite
+from crankdyn.reduction.kernels import BLOCK_WIDTH
 
 
 def chain(n: int = 30, k: float = 1.0e6, m: float = 0.5, grounded: bool = True):
@@ -107,3 +108,34 @@ def test_unrestrained_interior_raises_named_error():
         guyan(K2, master=[0])
     basis = craig_bampton(M, K_free, boundary=[0], n_modes=3)  # one free chain: restrained
     assert basis.n_reduced == 4
+
+
+def grid_laplacian(n: int = 12) -> sp.csc_matrix:
+    """3-D 7-point Laplacian (SPD), a sparse factor with real fill-in."""
+    d = sp.diags([-1.0, 2.05, -1.0], [-1, 0, 1], shape=(n, n))
+    return sp.csc_matrix(sp.kronsum(sp.kronsum(d, d), d))
+
+
+@pytest.mark.parametrize("columns", [1, 3, 5, BLOCK_WIDTH + 7])
+def test_sparse_block_solve_matches_direct_solve(columns):
+    # the compiled many-column sweep and the SuperLU column loop must agree to round-off
+    A = grid_laplacian()
+    B = np.random.default_rng(3).normal(size=(A.shape[0], columns))
+    X = factorize(A)(B)
+    assert X.shape == B.shape
+    assert_allclose(A @ X, B, rtol=0, atol=1e-10 * np.abs(B).max())  # cond(A) ~ 1e3
+    assert_allclose(X, sp.linalg.spsolve(A, B).reshape(B.shape), rtol=1e-10, atol=1e-12)
+
+
+def test_indefinite_factorization_solves_and_names_singularity():
+    M, K = chain(n=20)
+    # σ between the first two eigenvalues: K − σM is indefinite (Cholesky would fail)
+    w2 = np.linalg.eigvalsh(K.toarray() / 0.5)
+    A = K - 0.5 * (w2[0] + w2[1]) * M
+    with pytest.raises(ReductionError):
+        factorize(A)
+    b = np.random.default_rng(0).normal(size=(20, 6))
+    for matrix in (A, A.toarray()):
+        assert_allclose(A @ factorize_indefinite(matrix)(b), b, rtol=0, atol=1e-8)
+    with pytest.raises(ReductionError, match="shifted K - σM matrix is singular"):
+        factorize_indefinite((K - w2[0] * M).toarray() * 0.0, what="shifted K - σM")

@@ -6,28 +6,61 @@ an axial spring at bearing 1 and a weak torsional spring at bearing 4 (both on r
 so that statics is exactly representable). Measured numbers (this file's cases; command:
 ``python -m pytest tests/verification/test_reduction_substructuring.py -q``):
 
-=========================  =====  ==================  =============  =============  =======
-basis (level 1, level 2)    DOF   max |Δf|/f, <2 kHz  harm.* 0–1 kHz harm.* 0–3 kHz  statics
-=========================  =====  ==================  =============  =============  =======
-ritz2 (20, 20)               92   2.5 %               1.9 %          27 %           3e-12
-ritz2 (20, 30)              102   0.82 %              1.1 %          8.5 %          3e-12
-ritz2 (20, 40)              112   0.69 %              0.67 %         7.1 %          3e-12
-ritz2 (20, 20) no inertia    92   28 %                46 %           —              3e-12
-ritz (one level), 20 / 30   92/102 2.6 % / 0.81 %     2.6 % / 1.1 %  23 % / 8.4 %   3e-12
-Craig–Bampton, 20 modes      92   0.65 %              2.0 %          7.4 %          2e-2
-92 eigenvectors              92   0                   0.21 %         0.86 %         2e-3
-=========================  =====  ==================  =============  =============  =======
+===============================  =====  ==========  ============  ============  =======
+basis (level 1, level 2)          DOF   Δf/f <2kHz  harm.* 0–1kHz  harm.* 0–3kHz  statics
+===============================  =====  ==========  ============  ============  =======
+ritz2 (20, 20)  Table 1            92   5.09 %      2.55 %        15.5 %        2e-12
+ritz2 (20, 30)                    102   0.75 %      0.35 %        1.68 %        2e-12
+ritz2 (20, 40)  (model default)   112   0.56 %      0.26 %        1.19 %        2e-12
+ritz2 (20, 50)                    122   0.47 %      0.21 %        0.82 %        2e-12
+ritz2 (20, 20) no inertia          92   35 %        445 %         —             2e-12
+ritz (one level) 20 / 30        92/102  5.09/0.75 % 2.55/0.35 %   15.5/1.68 %   2e-12
+ritz2 (20, 20)  support-aware      92   2.31 %      1.23 %        5.95 %        2e-12
+ritz2 (20, 28)  support-aware     100   0.08 %      0.05 %        0.07 %        2e-12
+ritz2 (20, 20)  s.-a. + 900 Hz     92   1.49 %      1.46 %        3.46 %        2e-12
+ritz2 (20, 24)  s.-a. + 900 Hz     96   0.60 %      0.75 %        0.75 %        2e-12
+ritz2 (20, 20)  fixed + 900 Hz     92   3.64 %      4.48 %        14.4 %        2e-12
+ideal (20, 20)†                    92   1.96 %      —             4.88 %        exact
+Craig–Bampton, 20 modes           110   0.19 %      0.32 %        0.87 %        2e-12
+92 eigenvectors                    92   0           0.20 %        0.84 %        2e-3
+===============================  =====  ==========  ============  ============  =======
 
-(*) relative error of the crankpin and bearing point displacements to unit crankpin forces,
-at frequencies more than 10 % from every natural frequency of the full model. With 20
-vectors at level 2 the 1 % target is *not* reached on this model; 30 level-2 vectors reach it
-for the frequencies and 40 for the 0–1 kHz response; no basis of this size reaches 1 % for
-the undamped response up to 3 kHz: at r = f/f_n = 0.9 a frequency error δ of that mode
-changes the response by about 2r²/(1 − r²)·δ ≈ 9δ, so 0.5 % in a mode near 3 kHz costs 4 %.
-(The harmonic columns use (*) below.) Without the rigid-body inertia loads the pulley and
-flywheel overhangs, loaded by nothing but the motion of their bearing, are represented by
-static constraint modes only (Guyan accuracy).
+(*) max relative error (2-norm over the x, y displacements of every crankpin and bearing
+point, per unit crankpin force) at frequencies more than 10 % from every natural frequency of
+the full model, on a 5 Hz grid (0–3 kHz: 601 points; 0–1 kHz: 20 Hz grid). The V6 has 16
+natural frequencies below 2 kHz and 20 below 3 kHz, so the 10 % gaps leave 0–1265 Hz of the
+3 kHz band: the worst points sit 10 % below the 1410 Hz mode, where a frequency error δ of
+that mode changes the response by about 2r²/(1 − r²)·δ ≈ 9δ (r = 0.9).
+
+"support-aware": the level-2 vectors are computed for the crankshaft on the block springs
+(1e8 N/m, x and y at the bearing middle points, the only supports the reduction is told; the
+reference also has the axial and torsional springs). "+ 900 Hz": shift-invert blocks
+``(K − σM)⁻¹MX`` with σ = (2π·900 Hz)² after the static block.
+
+Why not 20 vectors per level (the acceptance text). (†) "ideal" is the best basis of this
+type one could hope for: the 72 constraint modes of the bearing points, the 7 exact static
+vectors ``K_ii⁻¹F_i`` of the loads (Table 1 step 3, needed for exact statics), and the
+interior parts of the first 13 *exact* modes of the supported model (20 vectors): it still
+misses 1 % (1.96 % / 4.88 %), because 16 modes lie below 2 kHz and each needs its own interior
+direction besides the 7 static ones (16 + 7 = 23 > 20). With 16 modes (23 vectors) it gives
+0.00 % / 0.23 %. So 1 % to 3 kHz needs more than 20 level-2 vectors on this model; the
+smallest counts that reach it are 20/50 (Table 1 as published), 20/28 (support-aware) and
+20/24 (support-aware + one 900 Hz shift). Level 1 is not the limit: 20/28 support-aware
+gives the same accuracy with 15 level-1 vectors (0.06 % / 0.06 %).
+Without the rigid-body inertia loads the pulley and flywheel overhangs, loaded by nothing
+but the motion of their bearing, are represented by static constraint modes only (Guyan
+accuracy).
+
+Solid V6 (``test_solid_ritz2_response_to_3khz``, slow; coarse 9.6k-DOF mesh, same springs,
+response on a 25 Hz grid, 17 points ≥ 10 % from resonances): Table 1 20/20 15.7 % / 2000 %
+(a spurious near-resonance), 20/40 0.35 % / 0.56 %, support-aware 20/28 0.11 % / 0.45 %,
+support-aware 20/24 + 900 Hz 0.43 % / 0.59 % (frequencies below 2 kHz / response 0–3 kHz).
+The 32k-DOF benchmark mesh (``benchmarks/reduce_v6_solid.py --n2 28 --supports``) gives
+0.15 % on the frequencies below 2 kHz on the block springs.
 """
+
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,10 +68,11 @@ import scipy.linalg as sla
 from numpy.testing import assert_allclose
 
 import crankdyn as cd
+from crankdyn.config.load import model_from_dict
 from crankdyn.errors import ConfigError
 from crankdyn.fe.crankshaft import build_crankshaft
 from crankdyn.reduction import reduce_structure
-from crankdyn.reduction.loads import crankpin_loads, pin_points
+from crankdyn.reduction.loads import crankpin_loads, pin_points, point_springs
 
 pytestmark = pytest.mark.verification
 
@@ -202,3 +236,166 @@ def test_reduce_structure_bad_input(v6):
     with pytest.raises(ConfigError, match="carries 13 load vectors, more than n_vectors = 10"):
         # 6 rigid-body inertia + 6 crankpin + 1 centrifugal load on level 2
         reduce_structure(structure, n_vectors=(20, 10))
+
+
+BAND_3KHZ = np.linspace(0.0, 3000.0, 601)
+
+
+@pytest.fixture(scope="module")
+def block_supports(v6):
+    # what a reduction knows from the model file: the block springs at the bearing middles
+    return point_springs(v6[0], {f"bearing{i}.middle": {"ux": BLOCK_STIFFNESS,
+                                                         "uy": BLOCK_STIFFNESS}
+                                 for i in range(1, 5)})
+
+
+@pytest.mark.parametrize(("n_vectors", "shifts"), [
+    ((20, 28), ()),         # measured 0.08 % (frequencies) / 0.07 % (response to 3 kHz)
+    ((20, 24), (900.0,)),   # measured 0.60 % / 0.75 %
+])
+def test_support_aware_ritz2_within_one_percent_to_3khz(v6, block_supports, n_vectors, shifts):
+    reduced = reduce_structure(v6[0], method="ritz2", n_vectors=n_vectors,
+                               supports=block_supports, shifts=shifts)
+    T = np.asarray(reduced.basis)
+    assert reduced.info["level2_supports"] is True
+    assert reduced.basis.orthonormality_error < 1e-8
+    # 1 %: the acceptance value of issue 3 (frequencies below 2 kHz; response 0-3 kHz)
+    assert frequency_error(v6, T) <= 0.01
+    assert harmonic_error(v6, T, BAND_3KHZ) <= 0.01
+    assert harmonic_error(v6, T, [0.0]) < 1e-9  # statics stays exact (measured 2e-12)
+
+
+def test_table1_needs_50_level2_vectors_for_one_percent_to_3khz(v6):
+    at40 = np.asarray(reduce_structure(v6[0], method="ritz2", n_vectors=(20, 40)).basis)
+    at50 = np.asarray(reduce_structure(v6[0], method="ritz2", n_vectors=(20, 50)).basis)
+    assert harmonic_error(v6, at40, BAND_3KHZ) > 0.01   # measured 1.19 %
+    assert harmonic_error(v6, at50, BAND_3KHZ) <= 0.01  # measured 0.82 %
+    assert frequency_error(v6, at50) <= 0.01            # measured 0.47 %
+
+
+def test_support_aware_beats_table1_at_equal_size(v6, block_supports):
+    plain = np.asarray(reduce_structure(v6[0], n_vectors=(20, 28)).basis)
+    aware = np.asarray(reduce_structure(v6[0], n_vectors=(20, 28),
+                                        supports=block_supports).basis)
+    # measured 3.9 % vs 0.07 % (0-3 kHz), 4.3 % vs 0.08 % (frequencies)
+    assert harmonic_error(v6, aware, BAND_3KHZ) < 0.1 * harmonic_error(v6, plain, BAND_3KHZ)
+
+
+def test_twenty_level2_vectors_cannot_reach_one_percent_to_3khz(v6):
+    """The ideal 20-vector interior basis of the docstring (†) still misses 1 %."""
+    structure, _, M, K, Ks, _ = v6
+    keep = np.concatenate(list(reduce_structure(structure, n_vectors=20).point_dofs.values()))
+    inner = np.setdiff1d(np.arange(structure.n_dof), keep)
+    Kii = K[np.ix_(inner, inner)]
+    constraint = -np.linalg.solve(Kii, K[np.ix_(inner, keep)])
+    loads = cd.reduction.loads.default_load_vectors(structure)[:, :7]  # pins + centrifugal
+    _, modes = sla.eigh(Ks, M, subset_by_index=[0, 12])
+    interior = np.hstack([np.linalg.solve(Kii, loads[inner]),
+                          modes[inner] - constraint @ modes[keep]])
+    T = np.zeros((structure.n_dof, keep.size + 20))
+    T[keep, np.arange(keep.size)] = 1.0
+    T[inner, : keep.size] = constraint
+    T[inner, keep.size:] = np.linalg.qr(interior)[0]
+    assert harmonic_error(v6, T, BAND_3KHZ) > 0.02  # measured 4.88 %
+    assert frequency_error(v6, T) > 0.01            # measured 1.96 %
+
+
+def test_support_aware_does_not_modify_inputs(v6, block_supports):
+    structure = v6[0]
+    M0, K0, S0 = structure.mass.copy(), structure.stiffness.copy(), block_supports.copy()
+    reduce_structure(structure, n_vectors=(20, 24), supports=block_supports, shifts=[900.0])
+    assert (structure.mass != M0).nnz == 0 and (structure.stiffness != K0).nnz == 0
+    assert (block_supports != S0).nnz == 0
+
+
+def test_supports_and_shifts_bad_input(v6, block_supports):
+    structure = v6[0]
+    pin = structure.dofs(structure.node("pin1"), ("ux",))[0]
+    off_point = block_supports.copy().tolil()
+    off_point[pin, pin] = 1.0e8
+    with pytest.raises(ConfigError, match="only on the retained bearing-point DOF"):
+        reduce_structure(structure, supports=off_point.tocsr())
+    with pytest.raises(ConfigError, match="supports: must be n_dof x n_dof"):
+        reduce_structure(structure, supports=np.eye(3))
+    with pytest.raises(ConfigError, match="positive semi-definite"):
+        reduce_structure(structure, supports=-block_supports)
+    with pytest.raises(ConfigError, match=r"reduction\.shifts\[1\]: must be a finite"):
+        reduce_structure(structure, shifts=[900.0, -1.0])
+    with pytest.raises(ConfigError, match="apply to method 'ritz2' only"):
+        reduce_structure(structure, method="guyan", shifts=[900.0])
+    with pytest.raises(ConfigError, match=r"unknown point 'bearing9\.middle'"):
+        point_springs(structure, {"bearing9.middle": {"ux": 1.0}})
+    with pytest.raises(ConfigError, match=r"supports\.bearing1\.middle\.uy: must be finite"):
+        point_springs(structure, {"bearing1.middle": {"uy": -1.0}})
+
+
+@pytest.mark.parametrize(("reduction", "match"), [
+    ({"shifts": ["-900 Hz"]}, r"shifts\[0\]: must be a finite frequency >= 0"),
+    ({"shifts": [100.0, 200.0, 300.0, 400.0, 500.0]}, "at most 4 shift frequencies"),
+    ({"method": "guyan", "support_aware": True}, "need method = 'ritz2'"),
+])
+def test_reduction_spec_shift_keys_bad_input(reduction, match):
+    data = tomllib.loads(Path("examples/v6_engine.toml").read_text())
+    data.setdefault("reduction", {}).update(reduction)
+    with pytest.raises(ConfigError, match=match):
+        model_from_dict(data)
+
+
+def test_reduction_spec_shift_keys_parse():
+    data = tomllib.loads(Path("examples/v6_engine.toml").read_text())
+    data.setdefault("reduction", {}).update({"shifts": ["0.9 kHz"], "support_aware": True})
+    spec = model_from_dict(data).reduction
+    assert spec.support_aware is True
+    assert_allclose(spec.shifts, (900.0,), rtol=1e-12)  # unit string -> Hz
+
+
+@pytest.fixture(scope="module")
+def coarse_solid():
+    """Coarse solid V6 (9.6k DOF) on the beam case's springs, with its exact responses."""
+    import scipy.sparse.linalg as spla
+
+    from crankdyn.fe import solid
+    from crankdyn.fe.crank_geometry import geometry_from_model
+
+    structure = solid.build_solid(geometry_from_model(cd.load("examples/v6_engine.toml")),
+                                  mesh_size=0.04, elements_per_circle=5)
+    block = point_springs(structure, {f"bearing{i}.middle": {"ux": BLOCK_STIFFNESS,
+                                                             "uy": BLOCK_STIFFNESS}
+                                      for i in range(1, 5)})
+    springs = block + point_springs(structure, {"bearing1.middle": {"uz": 1.0e8},
+                                                "bearing4.right": {"rz": 1.0e5}})
+    Ks, M = (structure.stiffness + springs).tocsc(), structure.mass.tocsc()
+    w2 = spla.eigsh(Ks, k=30, M=M, sigma=-1.0e4, return_eigenvectors=False)
+    f_full = np.sort(np.sqrt(np.abs(w2))) / (2 * np.pi)
+    F, obs = crankpin_loads(structure), observed(structure)
+    band = [f for f in np.linspace(0.0, 3000.0, 121) if np.min(np.abs(f / f_full - 1)) >= 0.1]
+    exact = [spla.splu((Ks - (2 * np.pi * f) ** 2 * M).tocsc()).solve(F)[obs] for f in band]
+    return structure, block, springs, f_full, band, exact
+
+
+@pytest.mark.slow  # ~25 s: 9.6k-DOF solid, 17 sparse harmonic solves, four reductions
+@pytest.mark.parametrize(("n_vectors", "aware", "shifts", "bound"), [
+    (20, False, (), None),            # measured 15.7 % / 2000 %: 20 per level is not enough
+    ((20, 40), False, (), 0.01),      # measured 0.35 % (frequencies) / 0.56 % (response)
+    ((20, 28), True, (), 0.01),       # measured 0.11 % / 0.45 %
+    ((20, 24), True, (900.0,), 0.01),  # measured 0.43 % / 0.59 %
+])
+def test_solid_ritz2_response_to_3khz(coarse_solid, n_vectors, aware, shifts, bound):
+    structure, block, springs, f_full, band, exact = coarse_solid
+    reduced = reduce_structure(structure, n_vectors=n_vectors, shifts=shifts,
+                               supports=block if aware else None)
+    T = np.asarray(reduced.basis)
+    Kr, Mr = reduced.stiffness + T.T @ (springs @ T), reduced.mass
+    f_red = np.sqrt(np.abs(sla.eigh(Kr, Mr, eigvals_only=True))) / (2 * np.pi)
+    below = f_full < 2000.0
+    f_error = np.max(np.abs(f_red[: below.sum()] / f_full[below] - 1.0))
+    F, obs = crankpin_loads(structure), observed(structure)
+    h_error = 0.0
+    for f, ref in zip(band, exact, strict=True):
+        approx = (T @ np.linalg.solve(Kr - (2 * np.pi * f) ** 2 * Mr, T.T @ F))[obs]
+        h_error = max(h_error, float(np.max(np.linalg.norm(approx - ref, axis=0)
+                                            / np.linalg.norm(ref, axis=0))))
+    if bound is None:
+        assert f_error > 0.05 and h_error > 0.05
+    else:  # 1 %: issue 3's acceptance (frequencies below 2 kHz, response 0-3 kHz)
+        assert f_error <= bound and h_error <= bound

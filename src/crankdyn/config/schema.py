@@ -57,6 +57,23 @@ class ReductionSpec(Spec):
     n_vectors: int = Field(default=20, ge=1, le=500, description="Ritz vectors (level 1)")
     n_vectors_level2: int = Field(default=40, ge=1, le=500, description="Ritz vectors, level 2")
     n_modes: int = Field(default=20, ge=1, le=500, description="Craig–Bampton normal modes")
+    #: ``ritz2``: compute the level-2 vectors of the crankshaft on the block springs
+    #: (support-aware; 1 % to 3 kHz with 28 instead of 50 level-2 vectors on the V6 beam).
+    support_aware: bool = False
+    #: ``ritz2``: shift-invert frequencies for the blocks after the static one, e.g. ["900 Hz"].
+    shifts: tuple[Frequency, ...] = ()
+
+    @model_validator(mode="after")
+    def _valid_shifts(self) -> ReductionSpec:
+        if len(self.shifts) > 4:
+            raise ConfigError("shifts", f"at most 4 shift frequencies, got {len(self.shifts)}")
+        for k, f in enumerate(self.shifts):
+            if not 0.0 <= f < float("inf"):
+                raise ConfigError(f"shifts[{k}]", f"must be a finite frequency >= 0, got {f}")
+        if (self.shifts or self.support_aware) and self.method != "ritz2":
+            raise ConfigError("shifts", f"shifts and support_aware need method = 'ritz2', got "
+                              f"{self.method!r}")
+        return self
 
     @property
     def counts(self) -> int | tuple[int, int]:

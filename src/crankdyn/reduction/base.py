@@ -11,6 +11,7 @@ singular stiffness is reported the same way everywhere.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -22,6 +23,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from crankdyn.errors import ConfigError, ReductionError
+from crankdyn.reduction.kernels import BlockSolver
 
 #: ``max |TᵀMT − I|`` above which an M-orthonormal basis is rejected.
 ORTHONORMALITY_TOL = 1e-8
@@ -60,6 +62,34 @@ def factorize(matrix: Any, *, what: str = "stiffness") -> Solver:
     return lambda b: sla.cho_solve(c_and_lower, b, check_finite=False)
 
 
+def factorize_indefinite(matrix: Any, *, what: str = "shifted stiffness") -> Solver:
+    """Factorise a symmetric, possibly indefinite matrix (``K − σM`` with σ inside the
+    spectrum) by LU with partial pivoting; return ``b -> A⁻¹ b``.
+
+    Dense input uses LAPACK ``getrf``, sparse input SuperLU with threshold pivoting.
+
+    Raises
+    ------
+    ReductionError
+        If the matrix is singular (σ on an eigenvalue), naming ``what``.
+    """
+    if sp.issparse(matrix):
+        try:
+            lu = spla.splu(sp.csc_matrix(matrix, dtype=float), permc_spec="MMD_AT_PLUS_A")
+        except RuntimeError as exc:
+            raise ReductionError(f"{what} matrix is singular ({exc})") from None
+        _check_pivots(np.abs(lu.U.diagonal()), what)
+        return _superlu_solver(lu)
+    dense = np.asarray(matrix, dtype=float)
+    if dense.ndim != 2 or dense.shape[0] != dense.shape[1] or not np.all(np.isfinite(dense)):
+        raise ReductionError(f"{what} matrix must be square and finite")
+    with warnings.catch_warnings():  # an exactly singular matrix is reported just below
+        warnings.simplefilter("ignore", sla.LinAlgWarning)
+        lu_piv = sla.lu_factor(dense, check_finite=False)
+    _check_pivots(np.abs(np.diag(lu_piv[0])), what)
+    return lambda b: sla.lu_solve(lu_piv, b, check_finite=False)
+
+
 def _factorize_sparse(matrix: sp.csc_matrix, what: str) -> Solver:
     try:  # optional: scikit-sparse is not a dependency
         from sksparse.cholmod import CholmodError, cholesky  # type: ignore[import-not-found]
@@ -79,8 +109,31 @@ def _factorize_sparse(matrix: sp.csc_matrix, what: str) -> Solver:
         )
     except RuntimeError as exc:
         raise ReductionError(f"{what} matrix is singular ({exc})") from None
-    _check_pivots(np.abs(lu.U.diagonal()), what)
-    return lambda b: _columnwise(lu.solve, b)
+    pivots = lu.U.diagonal()
+    _check_pivots(np.abs(pivots), what)
+    if np.any(pivots < 0.0):  # diagonal pivoting of a symmetric matrix: signs = inertia
+        raise ReductionError(
+            f"{what} matrix is not positive definite: {int(np.sum(pivots < 0.0))} negative "
+            f"pivot(s) (use factorize_indefinite for K - σM inside the spectrum)"
+        )
+    return _superlu_solver(lu)
+
+
+#: From this many right-hand sides on, sparse solves sweep the factor once per column block
+#: (:mod:`crankdyn.reduction.kernels`) instead of calling SuperLU column by column.
+BLOCK_SOLVE_MIN_COLUMNS = 4
+
+
+def _superlu_solver(lu: Any) -> Solver:
+    block = BlockSolver(lu)
+
+    def solve(b: np.ndarray) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        if b.ndim == 2 and b.shape[1] >= BLOCK_SOLVE_MIN_COLUMNS:
+            return block(b)
+        return _columnwise(lu.solve, b)
+
+    return solve
 
 
 def _columnwise(solve: Solver, b: np.ndarray) -> np.ndarray:

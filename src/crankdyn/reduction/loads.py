@@ -117,3 +117,29 @@ def normalize_columns(F: np.ndarray) -> np.ndarray:
     scale = np.max(np.abs(F), axis=0)
     scale[scale == 0.0] = 1.0
     return F / scale
+
+
+def point_springs(structure: Structure, springs: dict[str, dict[str, float]]) -> sp.csr_matrix:
+    """Diagonal support stiffness ``n_dof x n_dof`` from ``{point: {component: k}}``.
+
+    E.g. ``{"bearing1.middle": {"ux": 1e8, "uy": 1e8}, ...}`` for the block springs
+    (CRANKSYM §4) [N/m, N m/rad], for :func:`~crankdyn.reduction.reduce_structure`'s
+    ``supports``.
+
+    Raises
+    ------
+    ConfigError
+        Unknown point or component, or a stiffness that is negative or not finite.
+    """
+    diag = np.zeros(structure.n_dof)
+    for name, comps in springs.items():
+        if name not in structure.node_sets:
+            raise ConfigError("supports", f"unknown point {name!r}")
+        for comp, k in comps.items():
+            if comp not in COMPONENTS:
+                raise ConfigError(f"supports.{name}", f"component must be one of "
+                                  f"{COMPONENTS}, got {comp!r}")
+            if not (np.isfinite(k) and k >= 0):
+                raise ConfigError(f"supports.{name}.{comp}", f"must be finite and >= 0, got {k}")
+            diag[structure.dofs(structure.node(name), (comp,))] += float(k)
+    return sp.diags(diag, format="csr")

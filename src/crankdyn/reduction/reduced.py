@@ -11,7 +11,9 @@ Usage::
 
 Accuracy: use ``n_vectors=(20, 40)`` (20 per substructure, 40 at level 2) for frequencies
 below 2 kHz within 1 % on the V6 examples (the model file's default, ``[reduction]``);
-20/20 (CRANKSYM) gives 5.1 % (calibrated beam) to 16 % (solid).
+20/20 (CRANKSYM) gives 5.1 % (calibrated beam) to 16 % (solid). The harmonic response to
+3 kHz within 1 % needs 20/50 with Table 1 as published, 20/28 with the block springs passed
+as ``supports`` (support-aware level 2), 20/24 with supports and ``shifts=[900.0]``.
 See :mod:`crankdyn.reduction.substructuring`.
 
 The reduced coordinates start with the physical DOF of the retained points (in
@@ -119,6 +121,8 @@ def reduce_structure(
     load_vectors: Any = None,
     *,
     interface_inertia: bool = True,
+    supports: Any = None,
+    shifts: Any = (),
 ) -> ReducedModel:
     """Reduce a crankshaft :class:`Structure` for the coupled system.
 
@@ -142,6 +146,16 @@ def reduce_structure(
     interface_inertia
         ``ritz2`` only: add the rigid-body inertia loads to each substructure's loads (see
         :mod:`crankdyn.reduction.substructuring`).
+    supports
+        ``ritz2`` only: ``n_dof x n_dof`` stiffness of the supports acting on the retained
+        bearing-point DOF (the block springs, :func:`~crankdyn.reduction.loads.point_springs`);
+        given, the level-2 vectors are those of the crankshaft on these supports
+        ("support-aware", far more accurate per vector; see
+        :mod:`crankdyn.reduction.substructuring`). ``None``: Table 1 on the crankshaft with
+        the bearing points fixed (CRANKSYM).
+    shifts
+        ``ritz2`` only: frequencies [Hz] of shift-invert blocks ``(K − (2πf)²M)⁻¹M X`` after
+        the static block (``[reduction] shifts``); empty: Table 1's ``K⁻¹M X``.
 
     Raises
     ------
@@ -152,6 +166,10 @@ def reduce_structure(
     """
     if method not in METHODS:
         raise ConfigError("reduction.method", f"must be one of {METHODS}, got {method!r}")
+    shifts = tuple(np.atleast_1d(np.asarray(shifts, dtype=object)).tolist())
+    if (supports is not None or shifts) and method != "ritz2":
+        raise ConfigError("reduction.shifts", f"supports and shifts apply to method 'ritz2' "
+                          f"only, got method {method!r}")
     counts = (n_vectors,) if np.ndim(n_vectors) == 0 else tuple(n_vectors)
     if (len(counts) not in (1, 2) or (len(counts) == 2 and method != "ritz2")
             or not all(isinstance(c, int | np.integer) and c >= 1 for c in counts)):
@@ -166,7 +184,8 @@ def reduce_structure(
     if method == "ritz2":
         F = _loads(structure, load_vectors)
         T, _, info = two_level_ritz(structure, F, names, n_vectors,
-                                    interface_inertia=interface_inertia)
+                                    interface_inertia=interface_inertia, supports=supports,
+                                    shifts=shifts)
         basis = Basis.checked(
             T, M, method="ritz2", retained_dofs=retained,
             retained_columns=np.arange(retained.size),

@@ -19,6 +19,7 @@ substructure is restrained by its interface.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -105,6 +106,12 @@ def _load_block(F: Any, n_dof: int) -> np.ndarray:
     return F
 
 
+def shifted_solver(M: Any, K: Any, shift: float | None = None) -> tuple[Solver, float]:
+    """``(K + σM)⁻¹`` and σ: the given ``shift``, else 0, else (``K`` singular) the automatic
+    shift of the module docstring."""
+    return _solver_with_shift(M, K, shift)
+
+
 def _solver_with_shift(M: Any, K: Any, shift: float | None) -> tuple[Solver, float]:
     if shift is not None:
         if not np.isfinite(shift):
@@ -122,7 +129,8 @@ def _norm1(A: Any) -> float:
 
 
 def block_ritz(
-    M: Any, solve: Solver, F: np.ndarray, n: int, *, dependent_loads: str = "raise"
+    M: Any, solve: Solver, F: np.ndarray, n: int, *, dependent_loads: str = "raise",
+    later: Sequence[Solver] = (),
 ) -> np.ndarray:
     """Table 1, steps 3–4, with a given factorisation ``solve = K⁻¹``.
 
@@ -130,7 +138,12 @@ def block_ritz(
     rank-deficient; ``"deflate"`` drops the dependent load vectors (used by the
     substructuring, where a load may vanish on a substructure). May return fewer than ``n``
     columns if the Krylov space is exhausted.
+
+    ``later``: solvers ``(K − σ_j M)⁻¹`` used in turn for the blocks after the static one
+    (step 4a becomes ``(K − σ_j M) X_i = M X_{i−1}``: shift-invert, a rational Krylov space,
+    Ruhe 1984, Linear Algebra Appl. 58:391); empty: Table 1 as published.
     """
+    later = tuple(later) or (solve,)
     X = _orthonormalize_block(M, np.asarray(solve(F)), np.zeros((F.shape[0], 0)))  # step 3
     if X.shape[1] < F.shape[1] and dependent_loads == "raise":
         raise ReductionError(
@@ -140,7 +153,8 @@ def block_ritz(
     blocks = [X[:, :n]]
     total = blocks[0].shape[1]
     while 0 < total < n:
-        Y = np.asarray(solve(np.asarray(M @ blocks[-1])))  # step 4a: K X_i = M X_{i-1}
+        step = later[(len(blocks) - 1) % len(later)]
+        Y = np.asarray(step(np.asarray(M @ blocks[-1])))  # step 4a: K X_i = M X_{i-1}
         previous = np.hstack(blocks)
         Y = _orthonormalize_block(M, Y, previous)  # steps 4b–4d
         if Y.shape[1] == 0:

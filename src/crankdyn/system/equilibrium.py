@@ -39,7 +39,7 @@ def equilibrium(system: CoupledSystem, t: float = 0.0, x0: np.ndarray | None = N
             scale = np.linalg.norm(sys_.load_scale * np.asarray(sys_.load(sys_.theta0 +
                                    sys_.omega * t))) + 1e-30
             res = float(np.linalg.norm(g) / scale)
-            if res <= rtol:
+            if res <= rtol and sys_.settled(t, x, zero):
                 return x
             try:
                 dx = np.linalg.solve(Ku, -g)
