@@ -75,11 +75,10 @@ def _structure_and_reduction(results: Results, model: Any) -> tuple[Any, Any]:
     if build is not None and build.structure is not None and build.reduced is not None:
         return build.structure, build.reduced
     from crankdyn.fe.crankshaft import build_crankshaft
-    from crankdyn.reduction import reduce_structure
+    from crankdyn.system.simulate import reduce_for_model
 
     structure = build_crankshaft(model)
-    return structure, reduce_structure(structure, method=model.reduction.method,
-                                       n_vectors=model.reduction.counts)
+    return structure, reduce_for_model(model, structure)
 
 
 def _dense(matrix: Any) -> Any:

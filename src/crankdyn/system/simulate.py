@@ -153,6 +153,37 @@ def build_block(model: Any) -> Any:
     return blk.condensed_block(matrix)
 
 
+def reduce_for_model(model: Any, structure: Any) -> Any:
+    """The reduction ``[reduction]`` asks for; with ``support_aware`` its level-2 vectors are
+    those of the shaft on the block springs at the bearing points (the diagonal of the
+    block's fixed-frame stiffness, k/6, 2k/3, k/6 at left / middle / right).
+
+    Raises
+    ------
+    ConfigError
+        ``support_aware`` with a rigid block (no springs to stand on).
+    """
+    from crankdyn.reduction import reduce_structure
+    from crankdyn.reduction.loads import point_springs
+
+    spec = model.reduction
+    supports = None
+    if spec.support_aware:
+        block = build_block(model)
+        if block.rigid:
+            raise ConfigError("reduction.support_aware", "needs a compliant [block] (its "
+                              "springs are the supports), got block.model = 'rigid'")
+        cap = np.full(len(model.bearings), -np.pi / 2)   # k(beta) where firing loads press
+        diag = np.diag(block.fixed_matrices(cap)[0])
+        springs = {f"bearing{i + 1}.{station}": {"ux": float(diag[6 * i + 2 * s]),
+                                                   "uy": float(diag[6 * i + 2 * s + 1])}
+                   for i in range(len(model.bearings))
+                   for s, station in enumerate(("left", "middle", "right"))}
+        supports = point_springs(structure, springs)
+    return reduce_structure(structure, method=spec.method, n_vectors=spec.counts,
+                            supports=supports, shifts=tuple(spec.shifts))
+
+
 def misboring_vector(model: Any) -> np.ndarray | None:
     """Fixed-frame ``U_o^b`` (6 n) from ``[[block.misboring]]`` (the bore translates)."""
     return _offsets(model.block.misboring, len(model.bearings))
@@ -240,12 +271,10 @@ def build_system(model: Any) -> tuple[Any, dict[str, Any]]:
     from crankdyn.engine.loads import crankshaft_loads
     from crankdyn.fe.crankshaft import build_crankshaft
     from crankdyn.fe.structure import COMPONENTS
-    from crankdyn.reduction import reduce_structure
     from crankdyn.system.coupled import CoupledSystem, LoadHistory, point_map
 
     structure = build_crankshaft(model)
-    red_spec = model.reduction
-    red = reduce_structure(structure, method=red_spec.method, n_vectors=red_spec.counts)
+    red = reduce_for_model(model, structure)
     dense = [np.asarray(a.toarray() if hasattr(a, "toarray") else a, float)
              for a in (red.mass, red.stiffness)]
     M, K = dense
