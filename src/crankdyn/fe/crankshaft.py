@@ -47,8 +47,17 @@ rear flange lie on the z axis; each throw j has a front web, a crankpin and a re
 * Counterweights: eccentric point masses at the web's journal-axis node, at ``radius`` and at
   ``angle`` from the throw direction about +z; ``web = "both"`` splits the mass in two.
 * Split pins (``split_angle > 0``): half-pins ``a`` (front, ``angle - split/2``) and ``b``
-  (rear, ``angle + split/2``) joined at the pin mid-plane by a massless chord beam with the
-  pin section (node sets ``pin{j}a``, ``pin{j}b`` at the half-pins' centres).
+  (rear, ``angle + split/2``) from the webs to the pin mid-plane (node sets ``pin{j}a``,
+  ``pin{j}b`` at the half-pins' centres), joined there by a zero-length 6-DOF spring at the
+  centroid of the lens their sections share: the excess flexibility of the lens section over
+  a zone about the mid-plane over the half-pin beams it replaces, zone ``0.25 D_p`` for axial
+  force, shear and bending, ``0.62 D_p (1 - d / D_p)^1.5`` for torsion, ``d = 2 r sin(split /
+  2)`` (:func:`~crankdyn.fe.crank_webs.add_split_joint`, kind ``split.{j}`` in
+  ``meta["offset_beams"]``). Calibrated on a two-throw V6 variant at splits 15-60 deg, checked
+  on the three-throw V6: first 10 MAC-paired modes within 1.9 / 2.5 / 2.9 / 7.3 % at 15 / 30
+  / 45 / 60 deg (``d / D_p`` up to 0.74); the massless pin-section chord beam used before
+  gave 2.6 / 6.8 / 24 / 90 % (tests/verification/test_fe_split_pins.py). Half-pins that do
+  not overlap (a flying web) raise a ConfigError.
 * Pulley / damper hub at the nose tip (``pulley``), flywheel at the flange end
   (``flywheel``); disks are rigid, their ``offset`` is an axial CG offset. A rubber or DVA
   absorber ring adds one torsional DOF on a spring ``J_ring (2 pi f_tune)^2`` to the hub; a
@@ -81,9 +90,9 @@ from crankdyn.fe.crank_webs import (
     STUB_FLEXIBLE,
     OffsetBeam,
     add_overlap,
+    add_split_joint,
     add_stub,
     add_web,
-    massless,
     offset_beam_stiffness,
 )
 from crankdyn.fe.lumped import PointMass
@@ -180,7 +189,6 @@ def _throw(mesh: _Mesh, geom: CrankGeometry, j: int, journal_end: int) -> int:
     t1, t2 = throw.web_thickness, throw.web_thickness
     z1 = front_j.position + front_j.length / 2 + t1 / 2
     z2 = rear_j.position - rear_j.length / 2 - t2 / 2
-    stub = massless(geom.material)
     journal_section = beam.hollow(front_j.diameter, front_j.bore)
     axis1 = mesh.node(np.array([0.0, 0.0, z1]))
     add_stub(mesh, journal_end, axis1, journal_section, geom.material)
@@ -208,7 +216,7 @@ def _throw(mesh: _Mesh, geom: CrankGeometry, j: int, journal_end: int) -> int:
                     f"{j + 1}.front")
         pin_a = mesh.line(start, np.r_[r * dir_a, zc], n_pin, pin_section, f"pin.{j + 1}a")
         mid_b = mesh.node(np.r_[r * dir_b, zc])
-        mesh.element(pin_a[-1], mid_b, pin_section, "stub", stub, ref=_EZ)
+        add_split_joint(mesh, geom, j, pin_a[-1], mid_b)
         pin_b = mesh.line(mid_b, np.r_[r * dir_b, z_face2], n_pin, pin_section, f"pin.{j + 1}b")
         mesh.sets[f"pin{j + 1}a"] = (pin_a[n_pin // 2],)
         mesh.sets[f"pin{j + 1}b"] = (pin_b[n_pin // 2],)
