@@ -1,5 +1,6 @@
 """CRANKSYM §7.2 (seed 000, Figs. 10-13) trends on the V6 example with the studies' fast
-variants (spring bearings 500,000 N/mm, 2 deg steps, 4 cycles; crankdyn.system.studies).
+variants (spring bearings 500,000 N/mm, block damping 1e4 N s/m, 4 deg steps, <= 5 cycles,
+periodic difference 9e-4, 3e-3 with k(beta); crankdyn.system.studies).
 
 Regenerate the numbers quoted in the comments with
 ``python -c "import crankdyn as cd; from crankdyn.post.study_report import write_study_outputs as
@@ -15,7 +16,14 @@ import xarray as xr
 
 import crankdyn as cd
 from crankdyn.errors import ConfigError
-from crankdyn.system.studies import relative_change, run_study, study_cases
+from crankdyn.system.studies import (
+    FAST_BLOCK_DAMPING,
+    FAST_FILM_STEP,
+    FAST_STEP,
+    relative_change,
+    run_study,
+    study_cases,
+)
 
 V6 = Path(__file__).resolve().parents[2] / "examples" / "v6_engine.toml"
 
@@ -41,63 +49,75 @@ def test_dynamic_peak_load_of_bearing_1_exceeds_static(v6, tmp_path):
     dynamic = _peak(ds.bearing_force.isel(case=0).sel(bearing=1).transpose("angle", "axis").values)
     static = _peak(ds.static_force_indeterminate.sel(bearing=1).transpose("angle", "axis").values)
     # Seed 000 Fig. 10: "the maximum dynamic load is considerably higher than the maximum
-    # static load in both the vertical and horizontal planes". Measured: peak |F| 44.0 kN vs
-    # 12.8 kN; vertical 35.8 vs 12.7 kN, horizontal 32.6 vs 10.1 kN; 1.2x is the least that is "considerably" above round-off and the
-    # ~3 % non-periodicity of 4 fast cycles.
+    # static load in both the vertical and horizontal planes". Measured: peak |F| 23.4 kN vs
+    # 12.8 kN; vertical 21.7 vs 12.7 kN, horizontal 19.0 vs 10.1 kN; 1.2x is the least that
+    # is "considerably" above the fast variant's ~2 % step error.
     assert dynamic > 1.2 * static
     for plane in ("vertical", "horizontal"):
         dyn = summary["cases"]["dynamic_vs_static_0"][f"max_{plane}_force"]
         assert dyn > 1.2 * summary["max_static_force_indeterminate"][plane]
     # static loads balance the same engine loads: the mean vertical support force of all
-    # bearings equals the dynamic one (cycle mean of inertia forces is zero), within the 3 %
-    # non-periodicity of 4 fast cycles (measured 21.93 vs 21.47 kN)
+    # bearings equals the dynamic one (cycle mean of inertia forces is zero), within 5 %
+    # (measured 21.93 vs 21.47 kN, 2 %: the 4 deg step's sampling of the load peaks)
     mean_dyn = float(ds.bearing_force.isel(case=0).sel(axis="y").mean("angle").sum())
     mean_static = float(ds.static_force_indeterminate.sel(axis="y").mean("angle").sum())
     np.testing.assert_allclose(mean_dyn, mean_static, rtol=0.05)
 
 
+@pytest.mark.slow  # ~25 s: 3 cases
 def test_block_stiffness_changes_loads_and_moments_substantially(v6):
     ds = run_study("block-stiffness", v6, fast=True)
     assert ds.sizes["case"] == 3
-    rigid = ds.isel(case=0)
-    soft = ds.isel(case=2)
-    f_rigid, f_soft = (_peak(d.force.transpose("angle", "axis").values) for d in (rigid, soft))
-    m_rigid, m_soft = (_peak(d.moment.transpose("angle", "axis").values) for d in (rigid, soft))
+    rel_force = relative_change(ds, "force", 0, 2)
+    rel_moment = relative_change(ds, "moment", 0, 2)
     # Seed 000 Fig. 11 (bearing 2): "the difference in both loads and moments between the
-    # rigid and soft cases are substantial". Measured: peak |F| 22.0 -> 49.0 kN, peak |M| 11.6
-    # -> 18.7 N m; "substantial" taken as > 20 % of the rigid case's peak.
-    assert abs(f_soft - f_rigid) > 0.2 * f_rigid
+    # rigid and soft cases are substantial". Measured, largest difference of the curves over
+    # the cycle / rigid case's peak: force 63 % (x) / 50 % (y), moment 91 % / 78 %; the peak
+    # |F| barely moves (23.2 -> 22.7 kN) while the peak |M| drops 11.0 -> 7.5 N m.
+    # "Substantial" taken as > 20 % in both planes.
+    assert bool((rel_force > 0.2).all()) and bool((rel_moment > 0.2).all())
+    m_rigid, m_soft = (_peak(ds.moment.isel(case=k).transpose("angle", "axis").values)
+                       for k in (0, 2))
     assert abs(m_soft - m_rigid) > 0.2 * m_rigid
 
 
-def test_circumferential_stiffness_changes_vertical_load(v6):
+@pytest.mark.slow  # ~25 s: 2 cases, k(beta) refactors the Newton matrix
+def test_circumferential_stiffness_lowers_max_vertical_load(v6):
     ds = run_study("circumferential-stiffness", v6, fast=True)
-    change = abs(float(ds.max_force.sel(axis="y").isel(case=1)
-                       - ds.max_force.sel(axis="y").isel(case=0)))
-    # Seed 000 Fig. 12 (bearing 2): 150,000 -> 50,000 N/mm top to cap changes the maximum
-    # vertical load by ~3000 N (a reduction in the seed). Measured here: +17,600 N (24.8 ->
-    # 42.5 kN; an increase, see the report: the gas load presses the journal on the softer
-    # cap). Asserted: a change of at least half the seed's 3000 N.
-    assert change > 1500.0
+    uniform, varying = (float(ds.max_force.sel(axis="y").isel(case=k)) for k in (0, 1))
+    # Seed 000 Fig. 12 (bearing 2): 150,000 (bulkhead) -> 50,000 (cap) N/mm "results in a
+    # maximum vertical load reduction of approximately 3000 N" against uniform 100,000.
+    # Measured (fast variant, default isotropic k(beta) law): 21.48 -> 19.03 kN, -2.45 kN;
+    # orthotropic law 21.48 -> 19.31 kN (2 deg / 8 cycles: 21.62 -> 19.18 kN). The firing
+    # load presses the journal onto the softer cap. Before the fast block damping the spring
+    # V6 rang in its 0.5-1 %-damped shaft-on-block modes: 24.8 -> 42.5 kN, a transient (the
+    # k(beta) run was still 54 % off periodic after 4 cycles, 15 % after 16). Not
+    # reproduced: the seed's ~4 N m lower maximum horizontal moment (M_y 6.48 -> 7.71 N m).
+    # Asserted: a reduction of at least a third of the seed's 3000 N (step error ~2 %).
+    assert uniform - varying > 1000.0
 
 
+@pytest.mark.slow  # ~30 s: 2 cases
 def test_misboring_barely_changes_forces_and_balances_itself(v6):
     ds = run_study("misboring", v6, fast=True)
     rel_force = relative_change(ds, "force")
     rel_moment = relative_change(ds, "moment")
     # Seed 000 Fig. 13 (bearing 4, bearing 3 up 0.1 mm): "does not practically change the
     # vertical and horizontal bearing loads". Measured: largest change over the cycle 0.2 %
-    # (x) and 5.8 % (y) of the peak; asserted < 10 %.
+    # (x) and 7.2 % (y) of the peak; asserted < 10 %.
     assert float(rel_force.max()) < 0.10
-    # "... drastically changes the bending moments": with spring bearings only mildly; the
-    # vertical-plane moment M_x changes 7.4 % of its peak against 5.8 % for F_y. Asserted:
-    # the moment's relative change exceeds the vertical force's (the drastic change needs
-    # film bearings, which do not start on the misbored V6 yet; see the report).
+    # "... drastically changes the bending moments": not with linear supports. The
+    # vertical-plane moment M_x changes 8.7 % of its peak against 7.2 % for F_y (change of
+    # the maxima: M_x 9.35 -> 8.73 N m, -6.6 %; F_y 23.06 -> 21.43 kN, -7.1 %). With springs
+    # (film or block) the misboring's moment / force ratio at a bearing is set by the tilt
+    # stiffness k L^2 / 12 of the same springs, as for the engine loads, so no 5x; Reynolds
+    # bearings (4 deg, 6 cycles, ~3 min, not run here) give the same: curves F 2.9 / 7.6 %,
+    # M 8.6 / 5.0 % (x / y). Asserted: the moment's relative change exceeds the force's.
     assert float(rel_moment.sel(axis="x")) > float(rel_force.sel(axis="y"))
     # The misboring adds a self-equilibrated set of reactions (no external load): the
     # changes of the cycle-mean vertical support forces of the 4 bearings sum to zero.
     # Measured: +3.09 kN at bearing 3, -1.59 / -1.62 kN at 2 / 4, sum -0.12 kN; tolerance 10 %
-    # of bearing 3's change (3 % non-periodicity of 4 fast cycles on ~6 kN means).
+    # of bearing 3's change (the 4 deg step's sampling of ~6 kN means).
     mean = ds.bearing_force.sel(axis="y").mean("angle")
     delta = (mean.isel(case=1) - mean.isel(case=0)).values
     assert delta[2] > 1000.0  # the raised bore pushes its journal up
@@ -118,6 +138,14 @@ def test_unknown_study_and_case_lists(v6):
     hydro = study_cases("hydrodynamics", v6, fast=True)
     assert [b.model for b in hydro[0].model.bearings] == ["reynolds"] * 4
     assert [b.model for b in hydro[1].model.bearings] == ["rigid"] * 4
+    # fast spring variants: 4 deg, damped block (the springs lack the film's damping); film
+    # variants keep 2 deg and the model's block
+    assert (cases[0].model.solver.step, cases[0].model.block.damping) == (
+        FAST_STEP, FAST_BLOCK_DAMPING)
+    assert (hydro[0].model.solver.step, hydro[0].model.block.damping) == (
+        FAST_FILM_STEP, v6.block.damping)
+    # the V6 stores film maps every 30 deg, not a multiple of 4 deg: fast variants store none
+    assert cases[0].model.outputs.maps_every == 0.0 == hydro[0].model.outputs.maps_every
 
 
 def test_misalignment_left_right_eccentricity(v6, tmp_path):
@@ -129,8 +157,8 @@ def test_misalignment_left_right_eccentricity(v6, tmp_path):
     diff = ds.eccentricity_left_minus_right
     middle = ds.eccentricity.sel(station="middle")
     # Seed 000 Fig. 15: the difference of left and right eccentricity "is considerable" over
-    # the cycle. Measured (springs, bearing 2): 14.5 / 13.5 um (x / y) against a largest
-    # middle eccentricity of 26.5 / 49.6 um; asserted > 10 % of it in both planes.
+    # the cycle. Measured (springs, bearing 2): 7.8 / 9.0 um (x / y) against a largest
+    # middle eccentricity of 28.9 / 42.9 um; asserted > 10 % of it in both planes.
     assert bool((np.abs(diff).max("angle") > 0.1 * np.abs(middle).max("angle")).all())
     # the journal is straight over its bearing: left - right = -slope x bearing length
     # (20 mm, examples/v6_engine.toml), exact up to round-off

@@ -10,11 +10,28 @@ the rotational stiffness ``k L^2 / 12`` of a uniform distribution along the bear
 DOF order of every block matrix here (the "point" order): bearing-major, then station
 (left, middle, right), then axis (x, y) -- ``6 n`` DOF for ``n`` bearings, fixed frame.
 
-The local stiffness may vary around the bore, ``k(beta)`` (CRANKSYM Fig. 12), with ``beta``
+The local stiffness may vary around the bore, ``k(beta)`` (CRANKSYM Fig. 12: 150,000 N/mm
+at the top, the bulkhead at +y, to 50,000 N/mm at the bottom, the cap at -y), with ``beta``
 the direction (from +x towards +y, fixed frame) of the force the journal exerts on the
-block; as in the seed it is evaluated at the previous step's reaction, so it is constant
-within a step. The stiffness acts isotropically with the value ``k(beta)`` (the seed neglects
-the coupling between the vertical and horizontal planes and between bearings).
+block. As in the seed it is evaluated at the previous step's reaction (CRANKSYM §4), so the
+block is linear within a step. How ``k(beta)`` acts (``Block.law``):
+
+* ``"isotropic"`` (default, the seed's reading): ``k(beta) I`` at the reaction direction --
+  a load along any ``beta`` deflects ``F / k(beta)`` along it; a journal pressed down onto
+  the cap deflects ``F / k_cap``. This radial field ``k(phi) r e_r`` has the curl
+  ``-dk/dphi``: around a closed orbit it does the work ``-dk/dphi x (enclosed area)``, so a
+  whirling journal can draw energy from the "elastic" block (damping must remove it).
+* ``"orthotropic"``: CRANKSYM eq. (25) with fixed-frame ``k_X``, ``k_Y`` that "both vary
+  around the circumference": ``k_Y = k(+90 deg)`` (bulkhead) where the reaction points
+  up, ``k(-90 deg)`` (cap) where it points down; ``k_X = k(0)`` or ``k(180 deg)`` by the
+  sign of its horizontal component. Also ``F / k_cap`` onto the cap. It derives from the
+  strain energy ``1/2 k_X(sgn x) x^2 + 1/2 k_Y(sgn y) y^2`` (continuous slope), so the
+  block is elastic: no work around a closed orbit. Not the default because a coupled run
+  with film bearings on an anisotropic block (also plain springs ``k_X != k_Y``) does not
+  yet get past its first step.
+
+The seed neglects the coupling between the vertical and horizontal planes and between
+bearings; so do both laws.
 """
 
 from __future__ import annotations
@@ -31,6 +48,8 @@ STATIONS: tuple[str, ...] = ("left", "middle", "right")
 #: Share of the translational stiffness carried by each station (CRANKSYM Fig. 3b).
 STATION_WEIGHTS: np.ndarray = np.array([1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0])
 STATION_WEIGHTS.setflags(write=False)
+#: How a ``k(beta)`` stiffness acts (module docstring).
+LAWS: tuple[str, ...] = ("isotropic", "orthotropic")
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -91,6 +110,16 @@ class CircumferentialStiffness:
         b = a[0] + np.mod(beta - a[0], 2 * np.pi)
         return float(np.interp(b, a, v))
 
+    def principal(self, beta: float) -> tuple[float, float]:
+        """``(k_X, k_Y)`` [N/m] of the orthotropic law for a reaction towards ``beta`` [rad].
+
+        ``k_X`` at the side (0 or 180 deg) and ``k_Y`` at the top (90 deg) or cap (-90 deg)
+        the reaction's components point to (CRANKSYM eq. (25), module docstring).
+        """
+        k_x = self(0.0) if np.cos(beta) >= 0.0 else self(np.pi)
+        k_y = self(np.pi / 2) if np.sin(beta) > 0.0 else self(-np.pi / 2)
+        return k_x, k_y
+
     @classmethod
     def top_to_cap(cls, k_top: float, k_cap: float) -> CircumferentialStiffness:
         """Linear from ``k_top`` at the bulkhead (+y, beta = 90 deg) to ``k_cap`` at the cap.
@@ -115,16 +144,22 @@ class Block:
         ``6n x 6n`` viscous damping [N s/m] or ``None``.
     circumferential
         Per bearing, a :class:`CircumferentialStiffness` replacing that bearing's diagonal
-        6x6 block of ``stiffness`` by ``k(beta) * kron(diag(1/6, 2/3, 1/6), I2)``; or ``None``.
+        6x6 block of ``stiffness`` by ``kron(diag(1/6, 2/3, 1/6), K(beta))``; or ``None``.
+    law
+        How ``k(beta)`` acts, one of :data:`LAWS`: ``K = k(beta) I`` (default) or
+        ``diag(k_X, k_Y)`` (:meth:`CircumferentialStiffness.principal`).
     """
 
     n_bearings: int
     stiffness: np.ndarray | None = None
     damping: np.ndarray | None = None
     circumferential: tuple[CircumferentialStiffness | None, ...] = field(default=())
+    law: str = "isotropic"
 
     def __post_init__(self) -> None:
         n6 = 6 * self.n_bearings
+        if self.law not in LAWS:
+            raise ConfigError("block.law", f"must be one of {LAWS}, got {self.law!r}")
         if self.n_bearings < 1:
             raise ConfigError("block", f"needs >= 1 bearing, got {self.n_bearings}")
         for name in ("stiffness", "damping"):
@@ -184,9 +219,15 @@ class Block:
             if beta is None:
                 raise ConfigError("block", "k(beta) needs the reaction directions beta")
             sl = slice(6 * i, 6 * i + 6)
-            K[sl, sl] = circ(float(beta[i])) * np.kron(np.diag(STATION_WEIGHTS), np.eye(2))
+            K[sl, sl] = np.kron(np.diag(STATION_WEIGHTS), self._bore(circ, float(beta[i])))
         C = np.zeros_like(K) if self.damping is None else np.array(self.damping)
         return K, C
+
+    def _bore(self, circ: CircumferentialStiffness, beta: float) -> np.ndarray:
+        """2x2 fixed-frame bore stiffness of one bearing under ``law`` (module docstring)."""
+        if self.law == "isotropic":
+            return circ(beta) * np.eye(2)
+        return np.diag(circ.principal(beta))
 
     def rotating_matrices(self, theta: float, omega: float,
                           beta: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -246,7 +287,8 @@ def springs(n_bearings: int, kx: float | Sequence[float], ky: float | Sequence[f
 
 
 def circumferential(stiffness: CircumferentialStiffness | Sequence[CircumferentialStiffness],
-                    n_bearings: int, c: float | Sequence[float] = 0.0) -> Block:
+                    n_bearings: int, c: float | Sequence[float] = 0.0,
+                    law: str = "isotropic") -> Block:
     """A block whose bore stiffness varies around the bore, ``k(beta)`` (CRANKSYM Fig. 12).
 
     Parameters
@@ -257,6 +299,8 @@ def circumferential(stiffness: CircumferentialStiffness | Sequence[Circumferenti
         Number of main bearings.
     c
         Isotropic viscous block damping per bearing [N s/m].
+    law
+        How ``k(beta)`` acts, one of :data:`LAWS` (module docstring).
     """
     circ = ((stiffness,) * n_bearings if isinstance(stiffness, CircumferentialStiffness)
             else tuple(stiffness))
@@ -264,7 +308,7 @@ def circumferential(stiffness: CircumferentialStiffness | Sequence[Circumferenti
         raise ConfigError("block.circumferential", f"needs {n_bearings} entries, got {len(circ)}")
     base = springs(n_bearings, [k(-np.pi / 2) for k in circ], [k(-np.pi / 2) for k in circ], c, c)
     return Block(n_bearings=n_bearings, stiffness=base.stiffness, damping=base.damping,
-                 circumferential=circ)
+                 circumferential=circ, law=law)
 
 
 def reaction_directions(force_on_block: np.ndarray, previous: np.ndarray | None = None,

@@ -27,16 +27,24 @@ name                           figure  brg   variants
 ``min-film``                   16      all   the model; minimum film per bearing
 =============================  ======  ====  ================================================
 
-``fast=True`` (tests, quick looks) sets ``solver.step`` to :data:`FAST_STEP` and
-``solver.max_cycles`` to :data:`FAST_CYCLES` (springs) or :data:`FAST_FILM_CYCLES` (film),
-and:
+``fast=True`` (tests, quick looks) sets ``solver.step`` and ``solver.max_cycles`` to
+:data:`FAST_STEP` and :data:`FAST_CYCLES` (springs) or :data:`FAST_FILM_STEP` and
+:data:`FAST_FILM_CYCLES` (film), stores no film maps (``outputs.maps_every = 0``), and:
 
 * for dynamic-vs-static, block-stiffness, circumferential-stiffness, misboring and
   misalignment replaces the bearings by linear springs of :data:`FAST_SPRING_STIFFNESS`
-  (distributed over the bearing span, so they carry moments). Misboring would want the film
-  (its moments come from the film pressure moving along the bearing), but with Reynolds
-  bearings the 0.1 mm misbored V6 (4 x the 25 um clearance) fails on its first step (the
-  run's start state does not follow the misbored bore), so its fast form uses springs;
+  (distributed over the bearing span, so they carry moments) and, where the model's block
+  is compliant and undamped, gives the block the damping :data:`FAST_BLOCK_DAMPING`: the
+  springs lack the film's damping, and without it the V6's shaft-on-block modes (230-500 Hz,
+  3-7 engine orders, 0.5-1 % damped by the shaft's Rayleigh damping alone) ring for tens of
+  cycles, and a few fast cycles are a transient, not the periodic state (Fig. 12's k(beta)
+  case: 54 % off periodic after 4 cycles, 15 % after 16). Misboring keeps springs too:
+  with Reynolds bearings (4 deg, 6 cycles, periodic to 3e-3, ~90 s a case) the misbored V6
+  shows the same small changes at bearing 4 as with springs (force curves 2.9 / 7.6 %,
+  moments 8.6 / 5.0 % of their peaks, x / y); linear supports give the misboring's moments
+  the tilt / translation ratio k L^2 / 12 of the engine loads'. With short bearings it
+  fails at its initial state (the start falls back to journals at their unbent place,
+  eccentricity ratio 4 in bore 3);
 * for hydrodynamics and min-film keeps Reynolds-FE bearings but on the coarse
   :data:`FAST_GRID` with Swift-Stieber (``"reynolds"``) cavitation.
 
@@ -60,15 +68,23 @@ from crankdyn.config.schema import Model
 from crankdyn.errors import ConfigError
 from crankdyn.sweep import Case, combine, run_cases, vary
 
-#: Fast variants: crank-angle step [deg] and the number of cycles: 4 with spring bearings
-#: (V6: the bearing-2 peak loads change < 1.5 % from 4 to 8 cycles, periodic difference 3 %;
-#: ~1 s per cycle), 2 with Reynolds bearings (the least the periodic check allows).
-FAST_STEP = 2.0
-FAST_CYCLES = 4
+#: Fast variants: crank-angle step [deg] and the number of cycles: with spring bearings
+#: 4 deg and up to 5 cycles (V6 with the fast block damping: periodic difference 9e-4 at
+#: 5 cycles, 3e-3 with Fig. 12's k(beta); bearing-2 peak loads within 2 % of 2 deg /
+#: 8 cycles; ~1-2 s per cycle), with
+#: Reynolds bearings 2 deg and 2 cycles (the least the periodic check allows).
+FAST_STEP = 4.0
+FAST_CYCLES = 5
+FAST_FILM_STEP = 2.0
 FAST_FILM_CYCLES = 2
 #: Fast spring bearings [N/m] (500,000 N/mm: a film at eccentricity ratio ~0.7 is of this
 #: order, mu omega R L^3 / c^3 x 10 for the V6; stiffer than the 100,000 N/mm block).
 FAST_SPRING_STIFFNESS = 5.0e8
+#: Fast block damping [N s/m] with spring bearings (CRANKSYM eq. (24) C^b): raises the
+#: damping of the V6's shaft-on-block modes at 100,000 N/mm from 0.5-1 % to 4-12 % of
+#: critical (measured from the eigenvalues of the linearised system); a film's own damping,
+#: ~2 k / omega = 3e6 N s/m per bearing here, is far larger.
+FAST_BLOCK_DAMPING = 1.0e4
 #: Fast Reynolds grid (n_z, n_theta) and cavitation.
 FAST_GRID = (11, 72)
 FAST_CAVITATION = "reynolds"
@@ -124,14 +140,18 @@ def prepare(model: Model, name: str, fast: bool = False) -> Model:
     spec = _spec(name)
     if not fast:
         return model
-    changes: dict[str, Any] = {"solver.step": FAST_STEP, "solver.max_cycles": FAST_CYCLES}
+    changes: dict[str, Any] = {"solver.step": FAST_STEP, "solver.max_cycles": FAST_CYCLES,
+                               "outputs.maps_every": 0.0}   # no film maps (a step multiple)
     if spec.needs_film:
+        changes["solver.step"] = FAST_FILM_STEP
         changes["solver.max_cycles"] = FAST_FILM_CYCLES
         changes["bearings"] = _bearings_as(model, model="reynolds", grid=FAST_GRID,
                                            cavitation=FAST_CAVITATION)
     else:
         changes["bearings"] = _bearings_as(model, model="springs",
                                            stiffness=FAST_SPRING_STIFFNESS)
+        if model.block.model != "rigid" and model.block.damping == 0.0:
+            changes["block.damping"] = FAST_BLOCK_DAMPING
     return _one(model, changes)
 
 
