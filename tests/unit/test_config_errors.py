@@ -155,3 +155,15 @@ def test_missing_file_and_bad_toml(tmp_path: Path) -> None:
     bad.write_text("[engine\nlayout = 'V'\n")
     with pytest.raises(ConfigError, match="not valid TOML"):
         load_model(bad)
+
+
+def test_block_law_must_be_known():
+    from crankdyn.config.load import model_from_dict, read_toml
+
+    data = read_toml("examples/v6_engine.toml")
+    data["block"] = {"model": "anisotropic", "top_stiffness": "150000 N/mm",
+                     "cap_stiffness": "50000 N/mm", "law": "sideways"}
+    with pytest.raises(ConfigError, match=r"block\.law"):
+        model_from_dict(data)
+    data["block"]["law"] = "orthotropic"
+    assert model_from_dict(data).block.law == "orthotropic"

@@ -107,12 +107,6 @@ def test_coupled_k_beta_lags_one_step_and_is_fixed_in_the_fixed_frame(law):
 
 
 @pytest.mark.verification
-@pytest.mark.xfail(strict=True, reason=(
-    "coupled.station_map puts the whole oil force on the middle point (its e_m row is the "
-    "middle eccentricity), so the left/right block springs k/6 carry no translation load and "
-    "the journal sees 2k/3: the bore deflects 1.5 F / k_cap at the middle, 0 at the ends. "
-    "Fix in coupled.py: e_m = (e_l + 4 e_m + e_r) / 6 (STATION_WEIGHTS), then B^T spreads "
-    "the force F/6, 2F/3, F/6 like the springs."))
 def test_coupled_journal_pressed_onto_cap_deflects_bore_by_f_over_k_cap():
     """Brief's closed form through the coupled system: F / k_cap at all three stations."""
     defl = _bore_deflections(-90.0, "orthotropic")[1:]

@@ -120,7 +120,10 @@ class BlockSpec(Spec):
     ``"anisotropic"``: stiffness varying linearly around the bore from ``top_stiffness``
     (bulkhead) to ``cap_stiffness``; ``"superelement"``: condensed stiffness from ``file``.
     ``distribution = "distributed"`` spreads each support as k/6, 2k/3, k/6 over the
-    bearing's left, middle and right points (CRANKSYM Fig. 3).
+    bearing's left, middle and right points (CRANKSYM Fig. 3). ``law`` (anisotropic only):
+    ``"isotropic"`` takes k(beta) at the reaction direction in every direction (the seed's
+    reading); ``"orthotropic"`` takes the horizontal stiffness from the side and the
+    vertical one from the top or cap the reaction points to (a conservative spring).
     """
 
     model: Literal["rigid", "springs", "anisotropic", "superelement"] = "springs"
@@ -129,6 +132,7 @@ class BlockSpec(Spec):
     top_stiffness: Stiffness | None = Field(default=None, gt=0)
     cap_stiffness: Stiffness | None = Field(default=None, gt=0)
     distribution: Literal["distributed", "concentrated"] = "distributed"
+    law: Literal["isotropic", "orthotropic"] = "isotropic"
     damping: Damping = Field(default=0.0, ge=0)
     file: str | None = None
     misboring: tuple[MisboreSpec, ...] = ()

@@ -144,7 +144,7 @@ def build_block(model: Any) -> Any:
                            spec.damping, spec.damping)
     if spec.model == "anisotropic":
         k = blk.CircumferentialStiffness.top_to_cap(spec.top_stiffness, spec.cap_stiffness)
-        return blk.circumferential(k, n, spec.damping)
+        return blk.circumferential(k, n, spec.damping, law=spec.law)
     try:
         matrix = np.loadtxt(spec.file, delimiter=None, comments="#")
     except (OSError, ValueError) as exc:

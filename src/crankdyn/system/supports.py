@@ -75,9 +75,21 @@ class LinearBearing:
 
 
 def station_map(span: float) -> np.ndarray:
-    """4x6 ``B``: point displacements (l, m, r) x (x, y) -> ``(e_x, e_y, s_x, s_y)``."""
+    """4x6 ``B``: point displacements (l, m, r) x (x, y) -> ``(e_x, e_y, s_x, s_y)``.
+
+    The bearing's eccentricity is the weighted mean ``(e_l + 4 e_m + e_r) / 6`` of its three
+    points, with the weights of the block support k/6, 2k/3, k/6 (CRANKSYM Fig. 3), and its
+    slope ``(e_r - e_l) / span``. By virtual work (``B^T``) the oil force then reaches the
+    points as F/6, 2F/3, F/6, the shares the three springs take when the bore translates,
+    so a journal pressed onto the block deflects every point by F/k (with the middle point
+    alone, the end springs carry no force and the bearing stands on 2k/3). For a straight
+    journal the weighted mean is the middle point's eccentricity.
+    """
+    from crankdyn.block.stiffness import STATION_WEIGHTS
+
     B = np.zeros((4, 6))
-    B[0, 2] = B[1, 3] = 1.0
+    B[0, [0, 2, 4]] = STATION_WEIGHTS
+    B[1, [1, 3, 5]] = STATION_WEIGHTS
     B[2, 4], B[2, 0] = 1.0 / span, -1.0 / span
     B[3, 5], B[3, 1] = 1.0 / span, -1.0 / span
     return B
