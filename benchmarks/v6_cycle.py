@@ -57,9 +57,9 @@ def main() -> None:
     parser.add_argument("--alpha", type=float, default=-0.05)
     parser.add_argument("--rtol", type=float, default=None,
                         help="Newton tolerance (default: the model's solver.newton_tolerance)")
-    parser.add_argument("--exact-sets", action="store_true",
-                        help="solve every bearing's active set to convergence at every Newton "
-                             "iterate instead of holding the proposed set (the default)")
+    parser.add_argument("--held-sets", action="store_true",
+                        help="hold the active set proposed by the last Newton iterate instead "
+                             "of solving it to convergence at every iterate (the default)")
     args = parser.parse_args()
 
     import crankdyn as cd
@@ -78,9 +78,9 @@ def main() -> None:
             update={"pressure_viscosity": args.pressure_viscosity})
     model = model.model_copy(update=updates)
     system, info = build_system(model)
-    if args.exact_sets:
+    if args.held_sets:
         system = dataclasses.replace(system, bearings=tuple(
-            dataclasses.replace(b, held_set=False) for b in system.bearings))
+            dataclasses.replace(b, held_set=True) for b in system.bearings))
     t_build = time.perf_counter() - t0
     n_steps = round(args.degrees / model.solver.step)
     rtol = model.solver.newton_tolerance if args.rtol is None else args.rtol
@@ -116,7 +116,7 @@ def main() -> None:
         "bearing_solves_per_step": (round(n_b * (float(np.mean(its)) + 1.0), 2)
                                     if its else None),
         "hht_alpha": args.alpha, "newton_rtol": rtol, "failed": failed,
-        "active_sets": "exact" if args.exact_sets else "held",
+        "active_sets": "held" if args.held_sets else "exact",
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
     }
     print(json.dumps(out, indent=2))

@@ -30,12 +30,15 @@ class ReynoldsBearing:
     active set and, with ``transient`` and the step ``dt``, supplies the JFO fill history.
     A private memo of the last solves makes output evaluation at a converged state free.
 
-    ``held_set`` (default): the first solve of a time step iterates the active set to
-    convergence; every later Newton iterate holds the set that one active-set update of
+    ``held_set`` (off by default): the first solve of a time step iterates the active set
+    to convergence; every later Newton iterate holds the set that one active-set update of
     the last solution proposes (``fixed_set=True``: one factorisation, the exact force and
     Jacobian of that set), so journal and cavitation boundary converge together
-    (semi-smooth Newton) and :meth:`settled` reports whether the set has stopped moving.
-    After ``MAX_HELD`` held solves in one step the set is solved for again.
+    (semi-smooth Newton) and :meth:`settled` reports whether the set has stopped moving;
+    after ``MAX_HELD`` held solves in one step the set is solved for again. Measured on the
+    V6 JFO cycle (``benchmarks/v6_cycle.py``): 7.9 Newton iterations per step instead of
+    6.0 and 16 % more time -- a converged solve whose set does not change costs one
+    factorisation too, so holding saves nothing once the set settles.
     """
 
     MAX_HELD = 12
@@ -47,7 +50,7 @@ class ReynoldsBearing:
     transient: bool = True
     previous: Any = None
     dt: float | None = None
-    held_set: bool = True
+    held_set: bool = False
     _memo: dict = field(default_factory=dict, repr=False)
 
     def _solve(self, z: np.ndarray, zd: np.ndarray, omega: float):
