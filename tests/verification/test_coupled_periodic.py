@@ -113,3 +113,20 @@ def test_modal_extrapolation_finds_the_fixed_point_of_a_linear_cycle_map():
     np.testing.assert_allclose(got, exact, rtol=1e-6, atol=1e-9 * np.abs(exact).max())
     # and it does not write into its arguments
     np.testing.assert_array_equal(y2, Phi @ y1 + b)
+
+
+def test_rest_state_centres_film_journals_in_misbored_bores():
+    """Bearing 3 misbored up 0.1 mm (4 clearances of the V6): the rest start puts the film
+    journals at e = 0 (not e = U_o^c - U_o^b = -0.1 mm, eq. 31, outside the clearance), the
+    shaft undeformed and everything at rest."""
+    import crankdyn as cd
+    from crankdyn.config.bearing import MisboreSpec
+    from crankdyn.system.simulate import build_system
+    from crankdyn.system.start import rest_state
+
+    model = cd.load("examples/v6_engine.toml")
+    block = model.block.model_copy(update={"misboring": (MisboreSpec(bearing=3, dy=1e-4),)})
+    system, _ = build_system(model.model_copy(update={"block": block}))
+    assert np.abs(system.initial_guess()[system.n_q:]).max() > 0.0   # the offsets are there
+    x, v = rest_state(system)
+    assert np.all(x == 0.0) and np.all(v == 0.0)

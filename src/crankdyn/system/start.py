@@ -162,11 +162,11 @@ def start_state(system: Any, model: Any, cycle: float,
     bearings and an isotropic block, close to periodic for the lightly damped crankshaft
     modes otherwise, and the journals follow misbored bores (the offsets are in the
     surrogate). If that state is not admissible for the real bearings (eccentricity ratio
-    above 0.9 or a failing evaluation), the run starts from centred journals at rest.
+    above 0.9 or a failing evaluation), the run starts at rest from :func:`rest_state`.
     """
     from crankdyn.errors import CrankdynError
 
-    rest = (system.initial_guess(), np.zeros(system.n))
+    rest = rest_state(system)
     try:
         _, u, v, _ = linear_start(system, cycle, n_samples)
         x, xv = consistent_eccentricity(system, u[0], v[0])
@@ -175,3 +175,16 @@ def start_state(system: Any, model: Any, cycle: float,
         return x, xv
     except CrankdynError:
         return rest
+
+
+def rest_state(system: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Undeformed shaft at rest with every film journal centred in its bore (``e = 0``);
+    spring bearings keep ``e = U_o^c - U_o^b`` (eq. (31)). A misbored bore then preloads its
+    block springs instead of putting the journal outside the clearance (0.1 mm misboring
+    is four clearances of the V6)."""
+    x = np.array(system.initial_guess(), dtype=float)
+    if not system.block.rigid:
+        for i, brg in enumerate(system.bearings):
+            if hasattr(brg, "bearing"):
+                x[system.n_q + 6 * i: system.n_q + 6 * i + 6] = 0.0
+    return x, np.zeros(system.n)
