@@ -25,6 +25,7 @@ contain NaN.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -198,7 +199,9 @@ def _factor(J: np.ndarray, rel: float, r: np.ndarray):
     d = np.sqrt(np.abs(np.diag(J)))
     J = np.where(np.abs(J) < 1e-15 * np.outer(d, d), 0.0, J)  # round-off breeds subnormals
     try:
-        lu = sla.lu_factor(J, check_finite=True)
+        with warnings.catch_warnings():   # an exactly singular pivot is checked just below
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            lu = sla.lu_factor(J, check_finite=True)
     except (sla.LinAlgError, ValueError) as exc:
         raise _StepFailed("singular Newton matrix", rel, r) from exc
     if not np.all(np.isfinite(lu[0])) or np.any(np.diag(lu[0]) == 0.0):
