@@ -59,13 +59,13 @@ def test_rigid_shaft_on_spring_bearings_bounce_and_rocking():
 
 @pytest.mark.verification
 def test_massless_compliant_block_in_series():
-    """Block springs kb/6, 2kb/3, kb/6 (massless rows e): the bearing's translation spring
-    sits on the middle point only, so translation is k in series with 2 kb / 3 (the outer
-    block springs carry nothing); tilt is k L^2/12 in series with kb L^2/12 (energy
-    minimisation over e, symmetric and antisymmetric parts decouple)."""
+    """Block springs kb/6, 2kb/3, kb/6 (massless rows e): the bearing acts on the weighted
+    mean (e_l + 4 e_m + e_r)/6 (coupled.station_map), so minimising the energy over e gives
+    equal e at the three points and translation k in series with kb; tilt is k L^2/12 in
+    series with kb L^2/12 (symmetric and antisymmetric parts decouple)."""
     kb = 3e8
     ds = modes(rigid_shaft(blk.springs(2, kb, kb)))
-    k_t = 1 / (1 / K + 1 / (2 * kb / 3))
+    k_t = 1 / (1 / K + 1 / kb)
     k_r = 1 / (1 / K + 1 / kb) * SPAN**2 / 12
     np.testing.assert_allclose(ds.coupled_frequency.values, rigid_body_frequencies(k_t, k_r),
                                rtol=1e-9)  # round-off
