@@ -188,15 +188,7 @@ def lu_solve(band, k, b):
         for t in range(m):
             s += seg[t] * bb[t]
         b[r] -= s
-    for r in range(n - 1, -1, -1):  # U x = y, row r: columns r+1 .. r+k
-        m = min(r + k, n - 1) - r
-        seg = flat[r * w + k + 1 : r * w + k + 1 + m]
-        bb = b[r + 1 : r + 1 + m]
-        s = 0.0
-        for t in range(m):
-            s += seg[t] * bb[t]
-        b[r] = (b[r] - s) / flat[r * w + k]
-    return b
+    return lu_back_substitute(band, k, b)  # U x = y
 
 
 @njit(cache=True, fastmath=True)
