@@ -16,6 +16,7 @@ def test_check_prints_summary(capsys) -> None:
     out = capsys.readouterr().out
     assert "A1-B2-A5-B4-A3-B1-A6-B5-A2-B3-A4-B6" in out
     assert "38.2 L" in out  # 12 * pi/4 * 0.150^2 * 0.180 m^3
+    assert "ritz2, 20 / 40 vectors (levels 1 / 2)" in out  # [reduction] defaults
 
 
 def test_bad_model_exits_2_without_traceback(tmp_path: Path) -> None:

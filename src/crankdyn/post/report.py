@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from crankdyn.config.schema import Model
+from crankdyn.config.schema import Model, ReductionSpec
 
 
 def model_summary(model: Model) -> list[tuple[str, str]]:
@@ -34,7 +34,7 @@ def model_summary(model: Model) -> list[tuple[str, str]]:
         ("block", model.block.model),
         ("gas", _gas_text(model)),
         ("speed", f"{model.speed_rpm:.6g} rpm"),
-        ("reduction", f"{model.reduction.method}, {model.reduction.n_vectors} vectors"),
+        ("reduction", _reduction_text(model.reduction)),
         ("time step", f"{model.solver.step:g}° crank angle"),
     ]
     return rows
@@ -50,3 +50,19 @@ def _gas_text(model: Model) -> str:
     if gas.model == "synthetic":
         return f"synthetic cycle, peak {gas.peak_pressure / 1e5:g} bar at {gas.peak_angle:g}° ATDC"
     return "pressure table"
+
+
+def _reduction_text(spec: ReductionSpec) -> str:
+    """E.g. ``ritz2, 20 / 40 vectors (levels 1 / 2), support-aware, shifts 900 Hz``."""
+    if spec.method == "ritz2":
+        text = f"ritz2, {spec.n_vectors} / {spec.n_vectors_level2} vectors (levels 1 / 2)"
+        if spec.support_aware:
+            text += ", support-aware"
+        if spec.shifts:
+            text += ", shifts " + ", ".join(f"{f:g} Hz" for f in spec.shifts)
+        return text
+    if spec.method == "craig-bampton":
+        return f"craig-bampton, {spec.n_modes} modes"
+    if spec.method == "ritz":
+        return f"ritz, {spec.n_vectors} vectors"
+    return spec.method
