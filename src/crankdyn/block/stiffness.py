@@ -26,9 +26,7 @@ block is linear within a step. How ``k(beta)`` acts (``Block.law``):
   up, ``k(-90 deg)`` (cap) where it points down; ``k_X = k(0)`` or ``k(180 deg)`` by the
   sign of its horizontal component. Also ``F / k_cap`` onto the cap. It derives from the
   strain energy ``1/2 k_X(sgn x) x^2 + 1/2 k_Y(sgn y) y^2`` (continuous slope), so the
-  block is elastic: no work around a closed orbit. Not the default because a coupled run
-  with film bearings on an anisotropic block (also plain springs ``k_X != k_Y``) does not
-  yet get past its first step.
+  block is elastic: no work around a closed orbit. The default stays the seed's reading.
 
 The seed neglects the coupling between the vertical and horizontal planes and between
 bearings; so do both laws.

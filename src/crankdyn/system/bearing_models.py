@@ -22,6 +22,24 @@ def _key(z: np.ndarray, zd: np.ndarray, omega: float) -> bytes:
     return np.concatenate([z, zd, [omega]]).tobytes()
 
 
+class _SolveMemo:
+    """The last few solves of one bearing adapter (by state), the latest solution (whose
+    proposed set a held solve takes) and how many held solves this step has made."""
+
+    SIZE = 6
+
+    def __init__(self) -> None:
+        self.solves: dict[bytes, Any] = {}
+        self.last: Any = None
+        self.held = 0
+
+    def put(self, key: bytes, hit: Any) -> None:
+        if len(self.solves) >= self.SIZE:
+            self.solves.pop(next(iter(self.solves)))
+        self.solves[key] = hit
+        self.last = hit[2]
+
+
 @dataclass(frozen=True, eq=False)
 class ReynoldsBearing:
     """Reynolds-FE bearing for the coupled system (crankdyn.bearings.reynolds).
@@ -51,29 +69,24 @@ class ReynoldsBearing:
     previous: Any = None
     dt: float | None = None
     held_set: bool = False
-    _memo: dict = field(default_factory=dict, repr=False)
+    _memo: _SolveMemo = field(default_factory=lambda: _SolveMemo(), repr=False)
 
     def _solve(self, z: np.ndarray, zd: np.ndarray, omega: float):
         key = _key(z, zd, omega)
-        hit = self._memo.get(key)
+        hit = self._memo.solves.get(key)
         if hit is None:
             from crankdyn.bearings import reynolds
 
             solver = reynolds.get_solver(self.bearing, self.oil, self.grid, self.cavitation)
-            last, n_held = self._memo.get("last"), self._memo.get("held", 0)
-            st = _state(z, zd, omega)
-            if self.held_set and last is not None and n_held < self.MAX_HELD:
+            st, last = _state(z, zd, omega), self._memo.last
+            if self.held_set and last is not None and self._memo.held < self.MAX_HELD:
                 held = replace(last, cavitated_nodes=last.proposed_cavitated_nodes)
                 hit = solver.force_and_jacobian(st, self.previous, self.dt, guess=held,
                                                 fixed_set=True)
-                self._memo["held"] = n_held + 1
+                self._memo.held += 1
             else:
                 hit = solver.force_and_jacobian(st, self.previous, self.dt)
-            self._memo["last"] = hit[2]
-            states = [k for k in self._memo if isinstance(k, bytes)]
-            if len(states) >= 6:
-                self._memo.pop(states[0])
-            self._memo[key] = hit
+            self._memo.put(key, hit)
         return hit
 
     def settled(self, z, zd, omega) -> bool:
@@ -82,7 +95,7 @@ class ReynoldsBearing:
         next evaluation at this state, too, holds the set it proposes."""
         if self._solve(z, zd, omega)[2].complementarity_violations == 0:
             return True
-        self._memo.pop(_key(z, zd, omega), None)
+        self._memo.solves.pop(_key(z, zd, omega), None)
         return False
 
     def evaluate(self, z, zd, omega):
@@ -102,8 +115,8 @@ class ReynoldsBearing:
         """This bearing with the converged solution at ``(z, zd)`` as its history."""
         sol = self._solve(z, zd, omega)[2]
         return ReynoldsBearing(self.bearing, self.oil, self.grid, self.cavitation,
-                               self.transient, sol, h if self.transient else None,
-                               self.held_set)
+                               self.transient, previous=sol,
+                               dt=h if self.transient else None, held_set=self.held_set)
 
     def fields(self, z, zd, omega) -> dict[str, np.ndarray]:
         """Pressure and film of the solution at ``(z, zd)`` on the solver's grid.

@@ -155,6 +155,7 @@ class CoupledSystem:
         M[:nq, :nq] = self.mass
         M.setflags(write=False)
         object.__setattr__(self, "_full_mass", M)
+        object.__setattr__(self, "_maps", tuple(station_map(float(w)) for w in spans))
 
     # ---- sizes -------------------------------------------------------------------------
     @property
@@ -231,9 +232,8 @@ class CoupledSystem:
         T2 = block_rotation(theta, 2)
         Td2 = np.kron(np.eye(2), rotation_rate(theta, self.omega))
         out = []
-        for i in range(self.n_bearings):
+        for i, B in enumerate(self._maps):  # type: ignore[attr-defined]
             sl = slice(6 * i, 6 * i + 6)
-            B = station_map(self.spans[i])
             zr, zrd = B @ e[sl], B @ ed[sl]
             out.append((T2.T @ zr, T2.T @ zrd + Td2.T @ zr))
         return out
@@ -249,7 +249,7 @@ class CoupledSystem:
         for i, (brg, (z, zd)) in enumerate(zip(self.bearings, self._bearing_states(theta, e, ed),
                                                strict=True)):
             sl = slice(6 * i, 6 * i + 6)
-            B = station_map(self.spans[i])
+            B = self._maps[i]  # type: ignore[attr-defined]
             f, dfz, dfzd = brg.evaluate(z, zd, self.omega)
             raw.append((z, zd, np.asarray(f, float)))
             BtS = B.T @ _CONJ @ T2
@@ -295,12 +295,10 @@ class CoupledSystem:
         if self.block.varies_with_reaction:
             changes["beta"] = self.reaction_angles(t, x, xd)
         if any(hasattr(b, "advance") for b in self.bearings):
-            theta = self.theta0 + self.omega * t
-            e, ed = self.eccentricity(t, x, xd)
-            zs = self._bearing_states(theta, e, ed)
             changes["bearings"] = tuple(
                 b.advance(z, zd, self.omega, h) if hasattr(b, "advance") else b
-                for b, (z, zd) in zip(self.bearings, zs, strict=True))
+                for b, (z, zd) in zip(self.bearings, self.bearing_states(t, x, xd),
+                                      strict=True))
         return replace(self, **changes) if changes else self
 
     def reaction_angles(self, t: float, x: np.ndarray, xd: np.ndarray) -> np.ndarray:

@@ -233,51 +233,87 @@ def _velocity_rule(s: State, h: float, gamma: float, beta: float,
     return c_v, v_hist
 
 
+def _step_kinematics(s: State, h: float, opt: NewmarkOptions, massless: np.ndarray):
+    """``u_{n+1} -> (a, v)`` of one step: Newmark on rows with mass, BDF2 on massless rows
+    (:func:`_velocity_rule`; their acceleration is 0), and the predictor."""
+    c_a = 1.0 / (opt.beta * h * h)
+    c_v, v_hist = _velocity_rule(s, h, opt.gamma, opt.beta, massless)
+    a_hist = -s.v / (opt.beta * h) - (0.5 / opt.beta - 1.0) * s.a
+    a_hist[massless] = 0.0
+
+    def kinematics(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        du = u - s.u
+        return np.where(massless, 0.0, c_a * du) + a_hist, c_v * du + v_hist
+
+    predictor = s.u + h * s.v + np.where(massless, 0.0, 0.5 * h * h * s.a)
+    return kinematics, c_a, c_v, predictor
+
+
+def _converged(rel: float, it: int, last_du: float, u: np.ndarray, u_scale: float,
+               opt: NewmarkOptions) -> bool:
+    """Residual below ``rtol``, or (after an update) the increment at round-off or below
+    ``utol`` of the step's motion with the residual within ``1e3 rtol``."""
+    if rel <= opt.rtol:
+        return True
+    if it == 0:
+        return False
+    at_round_off = last_du <= 64 * np.finfo(float).eps * (np.linalg.norm(u) + 1e-300)
+    return at_round_off or (last_du <= opt.utol * u_scale and rel <= 1e3 * opt.rtol)
+
+
+def _damped_trial(residual, u: np.ndarray, du: np.ndarray, rel: float, fresh: bool):
+    """The increment and its trial evaluation, halved (up to 6 times) while the forces
+    cannot be evaluated or, with a fresh tangent, the residual grows more than 4x."""
+    for k in range(6):
+        step = du * 0.5**k
+        try:
+            trial = residual(u + step)
+        except _StepFailed:
+            trial = None
+        if trial is not None and (trial[-1] <= 4.0 * rel or not fresh):
+            break
+    if trial is None:
+        raise _StepFailed("forces fail along the Newton increment", rel, None)
+    return step, trial          # the increment the trial was evaluated at
+
+
 def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
               cache: dict | None = None) -> tuple[State, int, float]:
     """One HHT/Newmark step of size ``h`` from ``s``; Newton on ``u_{n+1}``.
 
-    With ``cache`` (``options.reuse_jacobian``) the factorised Newton matrix of an earlier
-    step of the same size is tried first and refreshed when the residual contracts by
-    less than 0.3 per iteration (modified Newton). A trial iterate whose forces cannot be
-    evaluated is pulled back by halving the increment (up to 4 times).
+    Full Newton (the tangent refactorised at every iterate); with ``cache``
+    (``options.reuse_jacobian``) the factorised Newton matrix of an earlier step of the same
+    size is tried first and refreshed when the residual contracts by less than 0.3 per
+    iteration (modified Newton). A trial iterate whose forces cannot be evaluated is pulled
+    back by halving the increment (:func:`_damped_trial`). A system with ``settled`` (film
+    bearings holding a cavitation set) must also report its state settled.
     """
     M = np.asarray(system.mass_matrix, float)
-    al, ga, be = opt.alpha, opt.gamma, opt.beta
-    c_a = 1.0 / (be * h * h)
+    al = opt.alpha
     massless = ~np.any(M != 0.0, axis=1)
-    c_v, v_hist = _velocity_rule(s, h, ga, be, massless)   # v = c_v * (u - u_n) + v_hist
-    a_hist = -s.v / (be * h) - (0.5 / be - 1.0) * s.a      # a = c_a (u - u_n) + a_hist
-    a_hist[massless] = 0.0
+    kinematics, c_a, c_v, u = _step_kinematics(s, h, opt, massless)
     t1 = s.t + h
     u_step = np.linalg.norm(h * s.v) + np.linalg.norm(0.5 * h * h * s.a)
 
     def residual(u):
-        a, v = np.where(massless, 0.0, c_a * (u - s.u)) + a_hist, c_v * (u - s.u) + v_hist
+        a, v = kinematics(u)
         g, Ku, Cv = _evaluate(system, t1, u, v)
         with np.errstate(over="ignore", invalid="ignore"):
-            r = M @ a + (1.0 + al) * g - al * s.g
-        with np.errstate(over="ignore", invalid="ignore"):
+            r = M @ a + (1.0 + al) * g - al * s.g   # HHT-alpha
             scale = np.linalg.norm(M @ a) + np.linalg.norm(g) + np.linalg.norm(s.g) + 1e-30
             rel = float(np.linalg.norm(r) / scale)
         if not np.isfinite(rel):
             raise _StepFailed("non-finite residual", None, None)
         return a, v, g, Ku, Cv, r, rel
 
-    u = s.u + h * s.v + np.where(massless, 0.0, 0.5 * h * h * s.a)   # predictor
     a, v, g, Ku, Cv, r, rel = residual(u)
-    lu = None
-    if cache and abs(cache["h"] - h) <= 1e-9 * h:
-        lu = cache["lu"]
-    fresh = lu is None
-    last_du = np.inf
-    settled = getattr(system, "settled", None)   # e.g. bearings still moving a held set
+    lu = cache["lu"] if cache and abs(cache["h"] - h) <= 1e-9 * h else None
+    fresh, last_du = lu is None, np.inf
+    settled = getattr(system, "settled", None)
     for it in range(opt.max_iter + 1):
         u_scale = max(np.linalg.norm(u - s.u), u_step, 1e-300)
-        at_round_off = last_du <= 64 * np.finfo(float).eps * (np.linalg.norm(u) + 1e-300)
-        done = rel <= opt.rtol or (it > 0 and (at_round_off or (last_du <= opt.utol * u_scale
-                                                               and rel <= 1e3 * opt.rtol)))
-        if done and (settled is None or settled(t1, u, v)):
+        if _converged(rel, it, last_du, u, u_scale, opt) and (
+                settled is None or settled(t1, u, v)):
             return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g),
                          u_prev=s.u, h_prev=h), it, rel
         if it == opt.max_iter:
@@ -287,26 +323,17 @@ def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
             fresh = True
             if cache is not None:
                 cache.update(h=h, lu=lu)
-        du = sla.lu_solve(lu, -r)
-        trial = None
-        for _ in range(6):                       # damped Newton: pull back on failure/growth
-            try:
-                trial = residual(u + du)
-            except _StepFailed:
-                trial = None
-            if trial is not None and (trial[-1] <= 4.0 * rel or not fresh):
-                break
-            du = 0.5 * du
-        if trial is None:
-            raise _StepFailed("forces fail along the Newton increment", rel, r)
+        try:
+            du, trial = _damped_trial(residual, u, sla.lu_solve(lu, -r), rel, fresh)
+        except _StepFailed as exc:
+            raise _StepFailed(exc.reason, rel, r) from exc
         if not fresh and trial[-1] > 0.3 * rel:
             lu = None                                      # stale matrix: refactor here
             continue
         last_du = float(np.linalg.norm(du))
         u = u + du
         a, v, g, Ku, Cv, r, rel = trial
-        if cache is None:
-            lu = None                    # full Newton: the new iterate's tangent next time
+        lu = lu if cache is not None else None   # full Newton: the new iterate's tangent
         fresh = False
     raise _StepFailed(f"Newton did not converge in {opt.max_iter} iterations", rel, r)
 

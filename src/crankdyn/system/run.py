@@ -51,7 +51,7 @@ def solver_options(model: Any, linear: bool = False) -> Any:
 
 
 def _cycles(system: Any, model: Any, info: dict[str, Any], modes: Any, x0: np.ndarray,
-            v0: np.ndarray, on_step: Callable[[Any], None]):
+            v0: np.ndarray, on_step: Callable[[Any], None], linear: bool):
     """Cycle after cycle until two agree within ``solver.periodic_tolerance``.
 
     After every two cycles integrated in one go the cycle-start state is moved to the
@@ -59,14 +59,13 @@ def _cycles(system: Any, model: Any, info: dict[str, Any], modes: Any, x0: np.nd
     modal_extrapolation` (a per-mode Aitken step on the cycle map): the crankshaft modes
     with ~1 % Rayleigh damping otherwise decay only by ~0.55 per cycle. Returns the steps
     of the last cycle, the cycles run, the last difference, whether converged, and the
-    per-cycle differences.
+    per-cycle differences. ``linear``: spring bearings only (the Newton matrix is reused).
     """
     from crankdyn.system.newmark import integrate
     from crankdyn.system.periodic import cycle_difference, modal_extrapolation
 
     n_cyc, dt = info["steps_per_cycle"], info["step"] / system.omega
-    opts = solver_options(model, linear=all(isinstance(b, _linear_type())
-                                            for b in system.bearings))
+    opts = solver_options(model, linear=linear)
     tol, max_cycles = model.solver.periodic_tolerance, model.solver.max_cycles
     steps = integrate(system, 0.0, x0, v0, dt, options=opts)
     starts = [np.concatenate([x0, v0])]
@@ -77,12 +76,13 @@ def _cycles(system: Any, model: Any, info: dict[str, Any], modes: Any, x0: np.nd
             step = next(steps)
             on_step(step)
             cycle.append(step)
-        current = np.array([step.system.observe(st.t, st.state.u, st.state.v,
-                                                diagnostics=False).force for st in cycle])
+        # each step's own system: its bearings' history, and their memo of that solve
+        current = np.array([st.system.observe(st.t, st.state.u, st.state.v,
+                                              diagnostics=False).force for st in cycle])
         if previous is not None:
             diff = cycle_difference(previous, current)
             history.append(diff)
-            if diff < model.solver.periodic_tolerance and n_cycle >= 2:
+            if diff < tol and n_cycle >= 2:
                 return cycle, n_cycle, diff, True, history
         previous = current
         last = cycle[-1]
@@ -124,20 +124,13 @@ def _linear_type() -> type:
 def run_cycles(system: Any, model: Any, info: dict[str, Any],
                progress: Callable[[int, int], None]) -> Any:
     """Integrate cycles until periodic; Results of the last cycle."""
-    from crankdyn.errors import CrankdynError
     from crankdyn.post.results import Results
-    from crankdyn.system.periodic import slow_modes
 
     n_cyc = info["steps_per_cycle"]
-    x0, v0 = start_state(system, model, info["cycle"], n_cyc)
-    modes = None
-    if not all(isinstance(b, _linear_type()) for b in system.bearings):
-        try:
-            lin = linear_start(system, info["cycle"], n_cyc)[0]
-            _, Ku, Cv = lin.forces(0.0, system.initial_guess(), np.zeros(system.n))
-            modes = slow_modes(lin.mass_matrix, Cv, Ku, info["cycle"] / system.omega)
-        except (CrankdynError, np.linalg.LinAlgError, ValueError):
-            modes = None
+    linear = all(isinstance(b, _linear_type()) for b in system.bearings)
+    surrogate = _linear_start(system, info["cycle"], n_cyc)
+    x0, v0 = start_state(system, surrogate)
+    modes = None if linear else _slow_modes(system, surrogate, info["cycle"])
     total = n_cyc * model.solver.max_cycles
     counters = {"steps": 0, "iterations": 0, "cuts": 0}
 
@@ -148,29 +141,18 @@ def run_cycles(system: Any, model: Any, info: dict[str, Any],
         progress(counters["steps"], total)
 
     last, n_run, diff, converged, history = _cycles(system, model, info, modes, x0, v0,
-                                                    on_step)
-    run = SimpleNamespace(steps=last, cycles=n_run, difference=diff, converged=converged)
-    snaps = [st.system.observe(st.t, st.state.u, st.state.v) for st in run.steps]
-    angle = np.degrees(np.array([system.theta0 + system.omega * st.t for st in run.steps]))
+                                                    on_step, linear)
+    snaps = [st.system.observe(st.t, st.state.u, st.state.v) for st in last]
+    angle = np.degrees(np.array([system.theta0 + system.omega * st.t for st in last]))
     angle = np.mod(np.round(angle, 6), round(math.degrees(info["cycle"]), 6))
     order = np.argsort(angle)
-    arrays = {
-        "bearing_force": np.stack([s.force for s in snaps], axis=1),
-        "bearing_moment": np.stack([s.moment for s in snaps], axis=1),
-        "eccentricity": np.stack([s.eccentricity for s in snaps], axis=1),
-        "misalignment": np.stack([s.misalignment for s in snaps], axis=1),
-    }
-    for key in ("min_film", "min_film_angle", "max_pressure", "friction_power", "oil_flow"):
-        if any(key in s.diagnostics for s in snaps):
-            arrays[key] = np.stack([s.diagnostics.get(key, np.full(system.n_bearings, np.nan))
-                                    for s in snaps], axis=1)
-    arrays = {k: v[:, order] for k, v in arrays.items()}
+    arrays = {k: v[:, order] for k, v in _bearing_arrays(snaps, system.n_bearings).items()}
     attrs = {
         "title": "crankdyn coupled crank-train run (CRANKSYM eq. 29-34)",
         "model": model.meta.name, "speed_rpm": float(model.speed_rpm),
-        "step_deg": float(model.solver.step), "cycles": run.cycles,
-        "periodic_difference": float(run.difference) if np.isfinite(run.difference) else -1.0,
-        "periodic_converged": bool(run.converged),
+        "step_deg": float(model.solver.step), "cycles": n_run,
+        "periodic_difference": float(diff) if np.isfinite(diff) else -1.0,
+        "periodic_converged": bool(converged),
         "newton_iterations_per_step": counters["iterations"] / max(counters["steps"], 1),
         "steps_cut": counters["cuts"], "n_reduced": info["n_reduced"],
         "periodic_history": ",".join(f"{d:.3e}" for d in history),
@@ -179,8 +161,50 @@ def run_cycles(system: Any, model: Any, info: dict[str, Any],
         "block_model": model.block.model,
     }
     res = Results.from_arrays(angle[order], arrays, attrs)
-    res = _with_reduced(res, run.steps, order, system.n_q, info.get("rdof_labels"))
-    return _with_maps_and_modes(res, run.steps, angle, model, info)
+    res = _with_reduced(res, last, order, system.n_q, info.get("rdof_labels"))
+    return _with_maps_and_modes(res, last, angle, model, info)
+
+
+def _linear_start(system: Any, cycle: float, n_samples: int) -> Any:
+    """:func:`~crankdyn.system.start.linear_start` once for the start state and the slow
+    modes; ``None`` where the surrogate cannot be solved."""
+    from crankdyn.errors import CrankdynError
+
+    try:
+        return linear_start(system, cycle, n_samples)
+    except (CrankdynError, np.linalg.LinAlgError, ValueError):
+        return None
+
+
+def _slow_modes(system: Any, surrogate: Any, cycle: float) -> Any:
+    """Slowly decaying modes of the linear surrogate (for the cycle-start extrapolation)."""
+    from crankdyn.errors import CrankdynError
+    from crankdyn.system.periodic import slow_modes
+
+    if surrogate is None:
+        return None
+    lin = surrogate[0]
+    try:
+        _, Ku, Cv = lin.forces(0.0, system.initial_guess(), np.zeros(system.n))
+        return slow_modes(lin.mass_matrix, Cv, Ku, cycle / system.omega)
+    except (CrankdynError, np.linalg.LinAlgError, ValueError):
+        return None
+
+
+def _bearing_arrays(snaps: list[Any], n_bearings: int) -> dict[str, np.ndarray]:
+    """Per-bearing quantities of the snapshots stacked over the steps ``(bearing, step, ...)``;
+    film outputs where any bearing has them (NaN for the bearings that do not)."""
+    arrays = {
+        "bearing_force": np.stack([s.force for s in snaps], axis=1),
+        "bearing_moment": np.stack([s.moment for s in snaps], axis=1),
+        "eccentricity": np.stack([s.eccentricity for s in snaps], axis=1),
+        "misalignment": np.stack([s.misalignment for s in snaps], axis=1),
+    }
+    for key in ("min_film", "min_film_angle", "max_pressure", "friction_power", "oil_flow"):
+        if any(key in s.diagnostics for s in snaps):
+            arrays[key] = np.stack([s.diagnostics.get(key, np.full(n_bearings, np.nan))
+                                    for s in snaps], axis=1)
+    return arrays
 
 
 def _with_maps_and_modes(res: Any, steps: Any, angle: np.ndarray, model: Any,

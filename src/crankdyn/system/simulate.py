@@ -216,6 +216,11 @@ def _torsion(model: Any, red: Any, K: np.ndarray, C: np.ndarray):
     return torsional_boundary(K, C, g, damper=spec.damping)
 
 
+def dense_matrix(matrix: Any) -> np.ndarray:
+    """A float ndarray of a dense or scipy.sparse matrix."""
+    return np.asarray(matrix.toarray() if hasattr(matrix, "toarray") else matrix, float)
+
+
 def drop_round_off(A: np.ndarray, level: float = 1e-15) -> np.ndarray:
     """A copy of ``A`` without entries below ``level sqrt(|A_ii A_jj|)``.
 
@@ -275,11 +280,8 @@ def build_system(model: Any) -> tuple[Any, dict[str, Any]]:
 
     structure = build_crankshaft(model)
     red = reduce_for_model(model, structure)
-    dense = [np.asarray(a.toarray() if hasattr(a, "toarray") else a, float)
-             for a in (red.mass, red.stiffness)]
-    M, K = dense
-    C = np.zeros_like(M) if red.damping is None else np.asarray(
-        red.damping.toarray() if hasattr(red.damping, "toarray") else red.damping, float)
+    M, K = dense_matrix(red.mass), dense_matrix(red.stiffness)
+    C = np.zeros_like(M) if red.damping is None else dense_matrix(red.damping)
     M, K, C = (drop_round_off(A) for A in (M, K, C))
     K, C = _torsion(model, red, K, C)
     K, C = _thrust(model, red, K, C, float(model.operating.speed))

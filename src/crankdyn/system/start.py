@@ -152,29 +152,33 @@ def consistent_eccentricity(system: Any, x: np.ndarray, v: np.ndarray, t: float 
 MAX_START_RATIO = 1.1
 
 
-def start_state(system: Any, model: Any, cycle: float,
-                n_samples: int) -> tuple[np.ndarray, np.ndarray]:
-    """Initial displacements and velocities of the run.
+def start_state(system: Any, linear: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Initial displacements and velocities of the run from ``linear``, the result of
+    :func:`linear_start` (or ``None`` where it failed).
 
-    The periodic response of the system linearised with tuned film springs
-    (:func:`linear_start`; free modes held by a 1e-9 spring in the mean) by harmonic
-    balance (:func:`crankdyn.system.periodic.linear_periodic_response`): exact for linear
-    bearings and an isotropic block, close to periodic for the lightly damped crankshaft
-    modes otherwise, and the journals follow misbored bores (the offsets are in the
-    surrogate). If that state is not admissible for the real bearings (eccentricity ratio
-    above 0.9 or a failing evaluation), the run starts at rest from :func:`rest_state`.
+    That is the periodic response of the system linearised with tuned film springs (free
+    modes held by a 1e-9 spring in the mean) by harmonic balance
+    (:func:`crankdyn.system.periodic.linear_periodic_response`): exact for linear bearings
+    and an isotropic block, close to periodic for the lightly damped crankshaft modes
+    otherwise, and the journals follow misbored bores (the offsets are in the surrogate).
+    Its first sample, with the film eccentricities made consistent
+    (:func:`consistent_eccentricity`), starts the run; if that is not admissible for the
+    real bearings (edge eccentricity ratio above ``MAX_START_RATIO`` or a failing
+    evaluation), the run starts at rest from :func:`rest_state`.
     """
     from crankdyn.errors import CrankdynError
 
     rest = rest_state(system)
+    if linear is None:
+        return rest
+    _, u, v, _ = linear
     try:
-        _, u, v, _ = linear_start(system, cycle, n_samples)
         x, xv = consistent_eccentricity(system, u[0], v[0])
-        if film_edge_ratios(system, [0.0], [x], [xv]).max() > MAX_START_RATIO:
-            return rest
-        return x, xv
     except CrankdynError:
         return rest
+    if film_edge_ratios(system, [0.0], [x], [xv]).max() > MAX_START_RATIO:
+        return rest
+    return x, xv
 
 
 def rest_state(system: Any) -> tuple[np.ndarray, np.ndarray]:

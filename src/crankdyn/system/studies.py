@@ -42,9 +42,7 @@ name                           figure  brg   variants
   with Reynolds bearings (4 deg, 6 cycles, periodic to 3e-3, ~90 s a case) the misbored V6
   shows the same small changes at bearing 4 as with springs (force curves 2.9 / 7.6 %,
   moments 8.6 / 5.0 % of their peaks, x / y); linear supports give the misboring's moments
-  the tilt / translation ratio k L^2 / 12 of the engine loads'. With short bearings it
-  fails at its initial state (the start falls back to journals at their unbent place,
-  eccentricity ratio 4 in bore 3);
+  the tilt / translation ratio k L^2 / 12 of the engine loads';
 * for hydrodynamics and min-film keeps Reynolds-FE bearings but on the coarse
   :data:`FAST_GRID` with Swift-Stieber (``"reynolds"``) cavitation.
 
