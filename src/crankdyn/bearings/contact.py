@@ -83,8 +83,9 @@ def contact_pressure(model: GreenwoodTripp, h: np.ndarray) -> tuple[np.ndarray, 
     big_h = np.asarray(h, dtype=float) / model.sigma
     gap = np.maximum(F52_CUTOFF - big_h, 0.0)
     scale = model.k_prime * model.modulus * F52_COEFF
-    p = scale * gap**F52_EXPONENT
-    dp = -scale * F52_EXPONENT * gap ** (F52_EXPONENT - 1.0) / model.sigma
+    gap_m1 = gap ** (F52_EXPONENT - 1.0)  # one power for both: gap^E = gap^(E-1) gap
+    p = scale * gap_m1 * gap
+    dp = -scale * F52_EXPONENT * gap_m1 / model.sigma
     return p, dp
 
 

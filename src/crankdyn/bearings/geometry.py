@@ -37,6 +37,13 @@ def _positive(path: str, value: float) -> float:
     return out
 
 
+def _non_negative(path: str, value: float) -> float:
+    out = _finite(path, value)
+    if out < 0.0:
+        raise BearingError(path, f"must be >= 0, got {value!r}")
+    return out
+
+
 @dataclass(frozen=True)
 class AxialGroove:
     """Axial supply groove at a fixed angle, held at the supply pressure.
@@ -64,8 +71,7 @@ class AxialGroove:
         w = _positive("AxialGroove.width", self.width)
         if w >= TWO_PI:
             raise BearingError("AxialGroove.width", f"must be < 2 pi rad, got {w!r}")
-        if _finite("AxialGroove.pressure", self.pressure) < 0.0:
-            raise BearingError("AxialGroove.pressure", f"must be >= 0, got {self.pressure!r}")
+        _non_negative("AxialGroove.pressure", self.pressure)
         if self.length is not None:
             _positive("AxialGroove.length", self.length)
 
@@ -96,10 +102,7 @@ class CircumferentialGroove:
     def __post_init__(self) -> None:
         _finite("CircumferentialGroove.z", self.z)
         _positive("CircumferentialGroove.width", self.width)
-        if _finite("CircumferentialGroove.pressure", self.pressure) < 0.0:
-            raise BearingError(
-                "CircumferentialGroove.pressure", f"must be >= 0, got {self.pressure!r}"
-            )
+        _non_negative("CircumferentialGroove.pressure", self.pressure)
         if self.arc is not None:
             if len(self.arc) != 2:
                 raise BearingError("CircumferentialGroove.arc", "must be (start, end) in rad")
@@ -125,8 +128,7 @@ class OilHole:
         _finite("OilHole.angle", self.angle)
         _finite("OilHole.z", self.z)
         _positive("OilHole.diameter", self.diameter)
-        if _finite("OilHole.pressure", self.pressure) < 0.0:
-            raise BearingError("OilHole.pressure", f"must be >= 0, got {self.pressure!r}")
+        _non_negative("OilHole.pressure", self.pressure)
 
 
 SupplyFeature = AxialGroove | CircumferentialGroove | OilHole

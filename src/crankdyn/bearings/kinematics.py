@@ -11,7 +11,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from crankdyn.errors import BearingError
+from crankdyn.bearings.geometry import _finite
 
 
 @dataclass(frozen=True)
@@ -31,14 +31,7 @@ class JournalState:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            v = getattr(self, f.name)
-            try:
-                fv = float(v)
-            except (TypeError, ValueError) as exc:
-                raise BearingError(f"state.{f.name}", f"must be a real number, got {v!r}") from exc
-            if not math.isfinite(fv):
-                raise BearingError(f"state.{f.name}", f"must be finite, got {v!r}")
-            object.__setattr__(self, f.name, fv)
+            object.__setattr__(self, f.name, _finite(f"state.{f.name}", getattr(self, f.name)))
 
     @property
     def position(self) -> np.ndarray:

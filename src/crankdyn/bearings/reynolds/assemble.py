@@ -54,8 +54,7 @@ def coefficients_from_film(
     cb = ubar * w * h_east
     area = grid.area
     if dt is None:
-        squeeze0 = area * hdot
-        squeeze_r = area * hdot
+        squeeze0 = squeeze_r = area * hdot  # read-only (quasi-static: theta hdot)
     else:
         # fill storage of one backward step, d(theta h)/dt ~ h (theta - theta_prev)/dt
         # + theta* hdot, with theta* the new fill where the film opens (hdot > 0) and the

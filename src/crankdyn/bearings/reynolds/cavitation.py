@@ -58,6 +58,23 @@ class Factorisation:
             return self._solve_lu(rhs_nodes, transpose)
         b = np.zeros((rhs_nodes.shape[0], *rhs_nodes.shape[1:]))
         b[self.pos] = rhs_nodes
+        return self._solve_lapack(b, transpose)[self.pos]
+
+    def solve_banded(self, rhs: np.ndarray) -> np.ndarray:
+        """Solve A x = b for one right-hand side in banded order (n,); x in banded order."""
+        if self.kind == "lu":
+            return kernels.lu_solve(self.factor, self.k, rhs.copy())
+        return self._solve_lapack(rhs, False)
+
+    def solve_transpose_rows(self, b: np.ndarray) -> np.ndarray:
+        """Solve A^T x = b in place for right-hand sides b (m, n), one per row, banded order."""
+        if self.kind == "lu":
+            return kernels.lu_solve_transpose(self.factor, self.k, b)
+        b[:] = self._solve_lapack(b.T, True).T
+        return b
+
+    def _solve_lapack(self, b: np.ndarray, transpose: bool) -> np.ndarray:
+        """LAPACK back-substitution (pbtrs / gbtrs) of b in banded order (b is not written)."""
         if self.kind == "sym":
             x, info = lapack.dpbtrs(self.factor, b, lower=1)
         else:
@@ -66,14 +83,6 @@ class Factorisation:
             )
         if info != 0:
             raise SolverError(f"Reynolds back-substitution failed (LAPACK info {info})")
-        return x[self.pos]
-
-    def solve_banded(self, rhs: np.ndarray) -> np.ndarray:
-        """Solve A x = b for one right-hand side in banded order (n,); x in banded order."""
-        if self.kind == "lu":
-            return kernels.lu_solve(self.factor, self.k, rhs.copy())
-        x = np.empty_like(rhs)
-        x[self.pos] = self.solve(rhs[self.pos])
         return x
 
     def _solve_lu(self, rhs_nodes: np.ndarray, transpose: bool) -> np.ndarray:
@@ -210,18 +219,14 @@ def _jfo_factor(bm: BandMap, coef: Coefficients, diag, cav_g, cav_diag, cav_link
     """LU of the JFO matrix and the solution for ``rhs`` (banded order): no-pivot band LU
     (forward substitution in the same sweep), or LAPACK gbtrf (partial pivoting) where a
     pivot fails the threshold test of :func:`kernels.lu_factor`."""
-    band = kernels.assemble_jfo(
-        bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_g, cav_diag, cav_link,
-        coef.east_upwind, bm.k, bm.n,
-    )
+    args = (bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_g, cav_diag, cav_link,
+            coef.east_upwind, bm.k, bm.n)
+    band = kernels.assemble_jfo(*args)
     u = rhs.copy()
     if kernels.lu_factor(band, bm.k, u) < 0:
         fac = Factorisation("lu", band, None, bm.k, bm.pos)
         return fac, kernels.lu_back_substitute(band, bm.k, u)
-    band = kernels.assemble_jfo(
-        bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_g, cav_diag, cav_link,
-        coef.east_upwind, bm.k, bm.n,
-    )
+    band = kernels.assemble_jfo(*args)  # lu_factor overwrote the first one
     ab = kernels.to_gbtrf(band, bm.k).T
     lu, piv, info = lapack.dgbtrf(ab, bm.k, bm.k, overwrite_ab=1)
     if info != 0:

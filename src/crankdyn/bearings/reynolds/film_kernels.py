@@ -48,8 +48,8 @@ def film_coefficients(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx,
     node, east-face and north-face values (the north ones in rows 0..nz-2). Same formulas
     as :func:`crankdyn.bearings.film.film`, :func:`~crankdyn.bearings.film.film_rate` and
     :func:`crankdyn.bearings.reynolds.assemble.coefficients_from_film`; ``inv_dt = 0``
-    gives the quasi-static squeeze terms. Returns (h_node, h_east, h_north, gb, gz, cb,
-    squeeze0, squeeze_r, min film).
+    gives the quasi-static squeeze terms. Returns (h, gb, gz, cb, squeeze0, squeeze_r,
+    min film), ``h`` (3, nz, nt) the node, east-face and north-face films stacked.
     """
     nz, nt = zn.shape
     ex, ey, sx, sy, vx, vy, wsx, wsy = kin

@@ -51,8 +51,6 @@ class Grid:
     kind: np.ndarray  # (nz, ntheta) int
     supply_pressure: np.ndarray  # (nz, ntheta) gauge pressure at Dirichlet nodes
     position: np.ndarray  # (nz, ntheta) banded position of interior nodes, -1 on end rows
-    half_band: int
-    n_unknowns: int
 
     @property
     def dx(self) -> float:
@@ -67,21 +65,19 @@ class Grid:
         return a
 
     @property
-    def n_supplies(self) -> int:
-        """Number of supply features."""
-        return int(self.kind.max()) if self.kind.max() > 0 else 0
+    def half_band(self) -> int:
+        """Half-bandwidth 2 (nz - 2) of the banded ordering."""
+        return 2 * (self.nz - 2)
+
+    @property
+    def n_unknowns(self) -> int:
+        """Number of interior (banded) nodes (nz - 2) ntheta."""
+        return (self.nz - 2) * self.ntheta
 
 
 def build_grid(brg: JournalBearing, shape: tuple[int, int]) -> Grid:
     """Grid for ``brg`` with ``shape = (nz, ntheta)`` nodes; checks supply features resolve."""
-    try:
-        nz, ntheta = (int(shape[0]), int(shape[1]))
-    except (TypeError, ValueError, IndexError) as exc:
-        raise BearingError("grid", f"must be (nz, ntheta) integers, got {shape!r}") from exc
-    if nz < MIN_NZ or ntheta < MIN_NTHETA or (nz, ntheta) != tuple(shape):
-        raise BearingError(
-            "grid", f"needs nz >= {MIN_NZ} and ntheta >= {MIN_NTHETA} integers, got {shape!r}"
-        )
+    nz, ntheta = _grid_shape(shape)
     length, radius = brg.length, brg.radius
     z = np.linspace(-0.5 * length, 0.5 * length, nz)
     dz = length / (nz - 1)
@@ -89,34 +85,8 @@ def build_grid(brg: JournalBearing, shape: tuple[int, int]) -> Grid:
     beta = np.arange(ntheta) * dbeta
     row_width = np.full(nz, dz)
     row_width[[0, -1]] = 0.5 * dz
-    kind = np.full((nz, ntheta), FREE, dtype=np.int64)
-    kind[[0, -1], :] = AMBIENT
-    supply = np.zeros((nz, ntheta))
-    zz, bb = np.meshgrid(z, beta, indexing="ij")
-    interior = np.zeros((nz, ntheta), dtype=bool)
-    interior[1:-1, :] = True
-    tol = 1e-9
-    for k, feat in enumerate(brg.supplies):
-        mask = _feature_mask(feat, zz, bb, radius, length, tol) & interior
-        if not mask.any():
-            raise BearingError(
-                f"{brg.name}.supplies[{k}]",
-                f"{type(feat).__name__} is not resolved by grid {shape!r}: no node lies in it "
-                f"(node spacing dz = {dz:.3g} m, R dbeta = {radius * dbeta:.3g} m); "
-                "refine the grid",
-            )
-        taken = mask & (kind > AMBIENT)
-        if taken.any():
-            raise BearingError(f"{brg.name}.supplies[{k}]", "overlaps another supply feature")
-        kind[mask] = k + 1
-        supply[mask] = feat.pressure
-    nzi = nz - 2
-    fold = np.empty(ntheta, dtype=np.int64)
-    half = (ntheta + 1) // 2
-    fold[:half] = 2 * np.arange(half)
-    fold[half:] = 2 * (ntheta - np.arange(half, ntheta)) - 1
-    position = np.full((nz, ntheta), -1, dtype=np.int64)
-    position[1:-1, :] = fold[None, :] * nzi + np.arange(nzi)[:, None]
+    kind, supply = _node_kinds(brg, z, beta, shape)
+    position = _banded_positions(nz, ntheta)
     grid = Grid(
         nz=nz,
         ntheta=ntheta,
@@ -130,12 +100,62 @@ def build_grid(brg: JournalBearing, shape: tuple[int, int]) -> Grid:
         kind=kind,
         supply_pressure=supply,
         position=position,
-        half_band=2 * nzi,
-        n_unknowns=nzi * ntheta,
     )
     for arr in (z, beta, row_width, kind, supply, position):
         arr.setflags(write=False)
     return grid
+
+
+def _grid_shape(shape) -> tuple[int, int]:
+    """(nz, ntheta) of ``shape``, checked to be integers of at least the minimum sizes."""
+    try:
+        nz, ntheta = (int(shape[0]), int(shape[1]))
+    except (TypeError, ValueError, IndexError) as exc:
+        raise BearingError("grid", f"must be (nz, ntheta) integers, got {shape!r}") from exc
+    if nz < MIN_NZ or ntheta < MIN_NTHETA or (nz, ntheta) != tuple(shape):
+        raise BearingError(
+            "grid", f"needs nz >= {MIN_NZ} and ntheta >= {MIN_NTHETA} integers, got {shape!r}"
+        )
+    return nz, ntheta
+
+
+def _node_kinds(brg: JournalBearing, z, beta, shape) -> tuple[np.ndarray, np.ndarray]:
+    """Node kinds (FREE, AMBIENT end rows, k + 1 on supply feature k) and supply pressures."""
+    nz, ntheta = z.size, beta.size
+    kind = np.full((nz, ntheta), FREE, dtype=np.int64)
+    kind[[0, -1], :] = AMBIENT
+    supply = np.zeros((nz, ntheta))
+    zz, bb = np.meshgrid(z, beta, indexing="ij")
+    interior = np.zeros((nz, ntheta), dtype=bool)
+    interior[1:-1, :] = True
+    tol = 1e-9
+    for k, feat in enumerate(brg.supplies):
+        mask = _feature_mask(feat, zz, bb, brg.radius, brg.length, tol) & interior
+        if not mask.any():
+            raise BearingError(
+                f"{brg.name}.supplies[{k}]",
+                f"{type(feat).__name__} is not resolved by grid {shape!r}: no node lies in it "
+                f"(node spacing dz = {brg.length / (nz - 1):.3g} m, "
+                f"R dbeta = {brg.radius * (2.0 * math.pi / ntheta):.3g} m); refine the grid",
+            )
+        if (mask & (kind > AMBIENT)).any():
+            raise BearingError(f"{brg.name}.supplies[{k}]", "overlaps another supply feature")
+        kind[mask] = k + 1
+        supply[mask] = feat.pressure
+    return kind, supply
+
+
+def _banded_positions(nz: int, ntheta: int) -> np.ndarray:
+    """Banded position of each interior node: z fastest, the beta ring folded
+    (0, ntheta-1, 1, ntheta-2, ...); -1 on the end rows."""
+    nzi = nz - 2
+    fold = np.empty(ntheta, dtype=np.int64)
+    half = (ntheta + 1) // 2
+    fold[:half] = 2 * np.arange(half)
+    fold[half:] = 2 * (ntheta - np.arange(half, ntheta)) - 1
+    position = np.full((nz, ntheta), -1, dtype=np.int64)
+    position[1:-1, :] = fold[None, :] * nzi + np.arange(nzi)[:, None]
+    return position
 
 
 def _feature_mask(feat, zz, bb, radius, length, tol) -> np.ndarray:

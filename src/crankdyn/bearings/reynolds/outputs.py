@@ -6,24 +6,10 @@ import numpy as np
 
 from crankdyn.bearings.contact import contact_pressure
 from crankdyn.bearings.film import film_rate
-from crankdyn.bearings.reynolds import film_kernels, kernels
+from crankdyn.bearings.reynolds import film_kernels
 from crankdyn.bearings.reynolds.assemble import residual
 from crankdyn.bearings.reynolds.grid import FREE
 from crankdyn.bearings.reynolds.solution import ReynoldsSolution
-
-
-def _resultants(grid, cosb, sinb, z, p) -> tuple[np.ndarray, np.ndarray]:
-    """Force and moment of the nodal pressure p (trailing axes allowed) on the journal."""
-    w = grid.area  # R dbeta w_i: trapezoid in z, periodic trapezoid in beta
-    wp = w * p if p.ndim == 2 else w[..., None] * p
-    cb = cosb[..., None] if p.ndim == 3 else cosb
-    sb = sinb[..., None] if p.ndim == 3 else sinb
-    zz = z[..., None] if p.ndim == 3 else z
-    fx = -np.sum(wp * cb, axis=(0, 1))
-    fy = -np.sum(wp * sb, axis=(0, 1))
-    mx = np.sum(wp * zz * sb, axis=(0, 1))
-    my = -np.sum(wp * zz * cb, axis=(0, 1))
-    return np.array([fx, fy]), np.array([mx, my])
 
 
 def assemble_solution(solver, st, h, hr, coef, res) -> tuple[ReynoldsSolution, np.ndarray]:
@@ -39,7 +25,7 @@ def assemble_solution(solver, st, h, hr, coef, res) -> tuple[ReynoldsSolution, n
     pc = None
     if brg.contact is not None:
         pc, _ = contact_pressure(brg.contact, h[0])
-        force_c, moment_c = _resultants(g, solver._cos[0], solver._sin[0], solver._zn, pc)
+        force_c, moment_c = _force(solver, pc)
         force, moment = force + force_c, moment + moment_c
     fill = 1.0 - res.r if solver.cavitation == "jfo" else np.ones_like(p)
     for arr in (p, fill, h[0]):
@@ -67,6 +53,7 @@ def assemble_solution(solver, st, h, hr, coef, res) -> tuple[ReynoldsSolution, n
 
 
 def _force(solver, p) -> tuple[np.ndarray, np.ndarray]:
+    """Force and moment of the nodal pressure p on the journal (trapezoid sums)."""
     out = film_kernels.resultants(solver.grid.area, solver._cos[0], solver._sin[0], solver._zn, p)
     return out[:2], out[2:]
 
@@ -146,7 +133,7 @@ def _friction(solver, st, h_r, p, pshift, fill, coef, pc) -> tuple[float, float]
     mu = oil.mu(p)
     w = g.area
     couette = np.sum(w * mu * radius * dw * fill / h_r) * radius
-    pressure_part = -0.5 * radius * np.sum(w * p * dh_db) / radius
+    pressure_part = -0.5 * np.sum(w * p * dh_db)  # -(R/2) int p dh/dbeta dbeta dz
     torque = float(couette + pressure_part)
     dissipation = np.sum(w * mu * fill * (radius * dw) ** 2 / h_r)
     dp_b = p - np.roll(p, -1, axis=1)
@@ -168,27 +155,22 @@ def jacobian(solver, st, h, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
     replaces 8 solves, then dF/dx_k = lam^T (-dR/dx_k) (:func:`film_kernels.adjoint_jacobian`).
     """
     g, bm = solver.grid, solver.bands
-    cav_g = res.cav_grid
-    if cav_g is None:
+    free = keep_lam = solver._free
+    if solver.cavitation == "jfo":
+        keep_g = free & ~res.cav_grid
+    elif solver.cavitation == "half-sommerfeld":
+        keep_g = free & (res.p > 0.0)
+    else:  # cavitated rows of the Swift-Stieber balance are not imposed: no adjoint there
         cav_g = np.zeros((g.nz, g.ntheta), dtype=bool)
         cav_g[bm.node_i, bm.node_j] = res.cav
-    free = solver._free
-    keep_g = free & ~cav_g if solver.cavitation == "jfo" else free
-    if solver.cavitation == "half-sommerfeld":
-        keep_g = free & (res.p > 0.0)
-    # cavitated rows of the Swift-Stieber balance are not imposed: no adjoint there
-    keep_lam = free & ~cav_g if solver.cavitation == "reynolds" else free
-    fac = res.factorisation
+        keep_g, keep_lam = free, free & ~cav_g
     weight = g.area * dpdq
     b = film_kernels.adjoint_rhs(weight, solver._cos[0], solver._sin[0], solver._zn, keep_g,
-                            bm.position, bm.n)
-    if fac.kind == "lu":
-        kernels.lu_solve_transpose(fac.factor, fac.k, b)
-    else:
-        b[:, bm.pos] = fac.solve(b[:, bm.pos].T, transpose=True).T
+                                 bm.position, bm.n)
+    res.factorisation.solve_transpose_rows(b)
     lam_grid = film_kernels.band_to_grid(b, bm.position, keep_lam)
     p = res.p if res.p_system is None else res.p_system
-    ubar = 0.5 * solver.brg.radius * (st.omega_journal + st.omega_shell)
+    ubar = solver._ubar(st)
     rp = solver._zeros if r_prev is None else r_prev
     inv_dt = 0.0 if dt is None else 1.0 / dt
     sn, se, sf = solver._sens
@@ -199,7 +181,7 @@ def jacobian(solver, st, h, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
     )
     if solver.brg.contact is not None:
         _, dpc = contact_pressure(solver.brg.contact, h[0])
-        dpx = dpc * sn  # (4, nz, ntheta)
-        f, m = _resultants(g, solver._cos[0], solver._sin[0], solver._zn, np.moveaxis(dpx, 0, -1))
-        jac[:, :4] += np.vstack([f, m])
+        cos0, sin0 = solver._cos[0], solver._sin[0]
+        for d in range(4):  # the asperity pressure moves with the film: dp_c/dh dh/dx_d
+            jac[:, d] += film_kernels.resultants(g.area, cos0, sin0, solver._zn, dpc * sn[d])
     return jac

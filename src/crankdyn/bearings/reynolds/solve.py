@@ -28,6 +28,7 @@ from crankdyn.bearings.reynolds.assemble import (
     coefficients_from_film,
 )
 from crankdyn.bearings.reynolds.grid import AMBIENT, FREE, build_grid
+from crankdyn.bearings.reynolds.outputs import assemble_solution, jacobian
 from crankdyn.bearings.reynolds.solution import ReynoldsSolution
 from crankdyn.bearings.viscosity import Oil
 from crankdyn.errors import BearingError, SolverError
@@ -125,8 +126,7 @@ class Solver:
                     f"{st.eccentricity:.4e} m vs clearance {c:.4e} m); give the bearing a "
                     "contact model (GreenwoodTripp) to allow contact",
                 )
-            one, one_f = self._unit
-            return h, ((h[0], one), (h[1], one), (h[2], one_f))
+            return h, self._unregularised(h)
         hr = tuple(regularised_film(self.brg.contact, x) for x in h)
         if not all(np.all(x[0] > 0.0) and np.all(np.isfinite(x[0])) for x in hr):
             # (h + sqrt(h^2 + 4 h0^2)) / 2 rounds to 0 once |h| > ~1e8 h0: a state metres
@@ -150,7 +150,7 @@ class Solver:
         kin = (st.ex, st.ey, st.sx, st.sy, st.vx, st.vy, st.wsx, st.wsy)
         rp = self._zeros if r_prev is None else r_prev
         inv_dt = 0.0 if dt is None else 1.0 / dt
-        ubar = 0.5 * self.brg.radius * (st.omega_journal + st.omega_shell)
+        ubar = self._ubar(st)
         hh, gb, gz, cb, sq0, sqr, hmin = film_kernels.film_coefficients(
             c, kin, cos3, sin3, self._zn, zf, delta3, g.row_width, g.dx, g.dz,
             self.oil.viscosity, ubar, g.area, rp, inv_dt,
@@ -158,12 +158,21 @@ class Solver:
         if not hmin > 0.0:
             self._films(st)  # raises the touching-shell error
         h = (hh[0], hh[1], hh[2, :-1])
-        one, one_f = self._unit
         coef = Coefficients(gb, gz, cb, sq0, sqr, ubar >= 0.0)
-        return h, ((h[0], one), (h[1], one), (h[2], one_f)), coef
+        return h, self._unregularised(h), coef
+
+    def _unregularised(self, h):
+        """Films (node, east, north) as the solver sees them without a contact model, each
+        with its derivative d h_r / d h = 1."""
+        one, one_f = self._unit
+        return (h[0], one), (h[1], one), (h[2], one_f)
+
+    def _ubar(self, st: JournalState) -> float:
+        """Mean surface speed Ubar = R (w_journal + w_shell) / 2 [m/s]."""
+        return 0.5 * self.brg.radius * (st.omega_journal + st.omega_shell)
 
     def _coefficients(self, st, hr, r_prev, dt):
-        ubar = 0.5 * self.brg.radius * (st.omega_journal + st.omega_shell)
+        ubar = self._ubar(st)
         hdot = film_rate(st, self._cos[0], self._sin[0], self._zn)
         return coefficients_from_film(
             self.grid, self.oil.viscosity, ubar, hr[0][0], hr[1][0], hr[2][0], hdot, r_prev, dt
@@ -224,8 +233,6 @@ class Solver:
         h, hr, coef, res = self._active(st, cav0, r_prev, dt, bool(fixed_set))
         if previous is not None and not fixed_set:
             self._recent[previous] = res.cav
-        from crankdyn.bearings.reynolds.outputs import assemble_solution
-
         sol, dpdq = assemble_solution(self, st, h, hr, coef, res)
         return sol, (h, hr, coef, res, r_prev, dt, dpdq)
 
@@ -242,7 +249,7 @@ class Solver:
             if coarse is not None:
                 try:
                     cav_c = coarse._active(st, None, None, None)[3].cav
-                    cav0 = self._from_coarse(coarse, cav_c)
+                    cav0 = cav_c[self._coarse_map] & ~self.bands.fixed
                 except (BearingError, SolverError):
                     cav0 = None  # the fine grid decides; the cascade is only a guess
         if self.cavitation == "jfo":
@@ -254,27 +261,29 @@ class Solver:
         return h, hr, coef, res
 
     def _coarse_solver(self) -> Solver | None:
+        """Solver on the grid coarser by two each way (built on first use), or None."""
         if not hasattr(self, "_coarse"):
-            g = self.grid
-            self._coarse = None
-            nzc, ntc = (g.nz + 1) // 2, g.ntheta // 2
-            if nzc >= 5 and ntc >= 36:
-                try:
-                    if self._delta is None:  # deformation fields are not restricted
-                        self._coarse = Solver(self.brg, self.oil, (nzc, ntc), self.cavitation)
-                except BearingError:
-                    self._coarse = None
-            if self._coarse is not None:
-                cg = self._coarse.grid
-                bm = self.bands
-                ic = np.rint(bm.node_i * (cg.nz - 1) / (g.nz - 1)).astype(np.int64)
-                ic = np.clip(ic, 1, cg.nz - 2)
-                jc = np.rint(bm.node_j * cg.ntheta / g.ntheta).astype(np.int64) % cg.ntheta
-                self._coarse_map = (ic - 1) * cg.ntheta + jc
+            self._coarse = self._build_coarse()
         return self._coarse
 
-    def _from_coarse(self, coarse: Solver, cav_c: np.ndarray) -> np.ndarray:
-        return cav_c[self._coarse_map] & ~self.bands.fixed
+    def _build_coarse(self) -> Solver | None:
+        """Coarse solver and the map ``_coarse_map`` from this grid's interior nodes to the
+        coarse ones; None where the coarse grid is too small, a supply feature is not
+        resolved there, or the film has a deformation field (those are not restricted)."""
+        g = self.grid
+        nzc, ntc = (g.nz + 1) // 2, g.ntheta // 2
+        if nzc < 5 or ntc < 36 or self._delta is not None:
+            return None
+        try:
+            coarse = Solver(self.brg, self.oil, (nzc, ntc), self.cavitation)
+        except BearingError:
+            return None
+        cg, bm = coarse.grid, self.bands
+        ic = np.rint(bm.node_i * (cg.nz - 1) / (g.nz - 1)).astype(np.int64)
+        ic = np.clip(ic, 1, cg.nz - 2)
+        jc = np.rint(bm.node_j * cg.ntheta / g.ntheta).astype(np.int64) % cg.ntheta
+        self._coarse_map = (ic - 1) * cg.ntheta + jc
+        return coarse
 
     # ------------------------------------------------------------ linearise
     def force_and_jacobian(
@@ -297,8 +306,6 @@ class Solver:
         the held set, with one factorisation.
         """
         sol, (h, hr, coef, res, r_prev, dt, dpdq) = self._solve(st, previous, dt, guess, fixed_set)
-        from crankdyn.bearings.reynolds.outputs import jacobian
-
         jac = jacobian(self, st, h, hr, coef, res, r_prev, dt, dpdq)
         return sol.generalized_force, jac, sol
 
