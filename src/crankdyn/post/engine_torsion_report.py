@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 
 from crankdyn.post.netcdf import write_netcdf
-from crankdyn.post.torsion_report import inertia_names
+from crankdyn.post.torsion_report import RPM, inertia_names
 from crankdyn.system.engine_torsion import beam_torsional_frequencies
 from crankdyn.system.engine_torsion_orders import (
     EngineTorsionStudy,
@@ -24,7 +24,6 @@ from crankdyn.system.engine_torsion_orders import (
     shear_stress,
 )
 
-RPM = 60.0 / (2.0 * math.pi)
 HZ = 1.0 / (2.0 * math.pi)
 
 

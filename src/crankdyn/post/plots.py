@@ -22,6 +22,43 @@ def _save(plt: Any, fig: Any, path: Any) -> str:
     return str(path)
 
 
+def _save_titled(plt: Any, fig: Any, path: Any, title: str, size: int = 10) -> str:
+    """:func:`_save`, with ``title`` (if any) as the figure's suptitle."""
+    if title:
+        fig.suptitle(title, fontsize=size)
+    return _save(plt, fig, path)
+
+
+def _panel_grid(plt: Any, n: int, max_cols: int, size: tuple[float, float]) -> tuple[Any, Any]:
+    """Figure of ``n`` panels in rows of at most ``max_cols`` (spare panels hidden);
+    returns the figure and its first ``n`` axes."""
+    cols = min(n, max_cols)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(size[0] * cols, size[1] * rows), squeeze=False)
+    for ax in axes.ravel()[n:]:
+        ax.set_axis_off()
+    return fig, axes.ravel()[:n]
+
+
+def _label_panel(ax: Any, title: str, xlabel: str, ylabel: str, title_size: int = 9) -> None:
+    """Small-print title, axis labels (fontsize 8) and tick labels (7) of a grid panel."""
+    ax.set_title(title, fontsize=title_size)
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.set_ylabel(ylabel, fontsize=8)
+    ax.tick_params(labelsize=7)
+
+
+def _angle_lines(ax: Any, angles_deg: Any, curves: Any, ylabel: str, legend: bool = True) -> None:
+    """Lines ``(values, fmt, label)`` vs crank angle, labelled, gridded (and a legend)."""
+    for values, fmt, label in curves:
+        ax.plot(angles_deg, values, fmt, label=label)
+    ax.set_xlabel("crank angle [deg]")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=8)
+
+
 # ---------------------------------------------------------------- torsion (crankdyn.torsion)
 
 def plot_torsion_campbell(speeds_rpm, frequencies_hz, orders, path) -> str:
@@ -152,29 +189,16 @@ def plot_bearing_polar(forces_xy, bearing_labels, path, title="") -> str:
 
     plt = _pyplot()
     f = np.asarray(forces_xy, dtype=float) / 1e3
-    n = f.shape[0]
-    cols = min(n, 4)
-    rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.2 * rows), squeeze=False)
+    fig, axes = _panel_grid(plt, f.shape[0], 4, (3.2, 3.2))
     limit = max(float(np.abs(f).max()), 1e-9) * 1.05
-    for k, ax in enumerate(axes.ravel()):
-        if k >= n:
-            ax.set_axis_off()
-            continue
+    for k, ax in enumerate(axes):
         ax.plot(f[k, :, 0], f[k, :, 1], lw=1.0)
         ax.plot(f[k, :1, 0], f[k, :1, 1], "o", ms=3, color="C3")
         ax.axhline(0.0, color="k", lw=0.4)
         ax.axvline(0.0, color="k", lw=0.4)
-        ax.set_xlim(-limit, limit)
-        ax.set_ylim(-limit, limit)
-        ax.set_aspect("equal")
-        ax.set_title(str(bearing_labels[k]), fontsize=9)
-        ax.set_xlabel("Fx [kN]", fontsize=8)
-        ax.set_ylabel("Fy [kN]", fontsize=8)
-        ax.tick_params(labelsize=7)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return _save(plt, fig, path)
+        ax.set(xlim=(-limit, limit), ylim=(-limit, limit), aspect="equal")
+        _label_panel(ax, str(bearing_labels[k]), "Fx [kN]", "Fy [kN]")
+    return _save_titled(plt, fig, path, title)
 
 
 def plot_engine_torque(angles_deg, torque_per_cylinder, total, names, path, title="") -> str:
@@ -240,9 +264,7 @@ def plot_engine_torsion_waterfalls(speeds_rpm, orders, panels, path, title="") -
         ax.grid(alpha=0.3, which="both")
     axes[0][0].set_ylabel("pulley angular vibration, single amplitude [deg]")
     axes[0][-1].legend(title="order", fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    if title:
-        fig.suptitle(title, fontsize=11)
-    return _save(plt, fig, path)
+    return _save_titled(plt, fig, path, title, size=11)
 
 
 # ---------------------------------------------------------------- coupled run (post.results)
@@ -265,23 +287,16 @@ def plot_results_vs_angle(dataset, path, title="") -> str:
     axes[0, 0].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("crank angle [deg]")
-    if title:
-        fig.suptitle(title, fontsize=11)
-    return _save(plt, fig, path)
+    return _save_titled(plt, fig, path, title, size=11)
 
 
 def plot_min_film(dataset, path, title="") -> str:
     """Minimum film thickness [um] of every bearing vs crank angle (CRANKSYM Fig. 16)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
-    if "min_film" in dataset:
-        for b in dataset.bearing.values:
-            ax.plot(dataset.angle.values, 1e6 * dataset.min_film.sel(bearing=b).values,
-                    label=f"bearing {b}")
-        ax.legend(fontsize=8)
-    ax.set_xlabel("crank angle [deg]")
-    ax.set_ylabel("minimum film [um]")
-    ax.grid(alpha=0.3)
+    films = ([(1e6 * dataset.min_film.sel(bearing=b).values, "-", f"bearing {b}")
+              for b in dataset.bearing.values] if "min_film" in dataset else [])
+    _angle_lines(ax, dataset.angle.values, films, "minimum film [um]", "min_film" in dataset)
     if title:
         ax.set_title(title)
     return _save(plt, fig, path)
@@ -294,30 +309,17 @@ def plot_journal_orbits(dataset, clearances, path, title="") -> str:
     import numpy as np
 
     plt = _pyplot()
-    n_b = dataset.sizes["bearing"]
-    cols = min(n_b, 4)
-    rows = -(-n_b // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.0 * cols, 3.0 * rows), squeeze=False)
+    fig, axes = _panel_grid(plt, dataset.sizes["bearing"], 4, (3.0, 3.0))
     circle = np.linspace(0.0, 2.0 * np.pi, 181)
-    for k, ax in enumerate(axes.ravel()):
-        if k >= n_b:
-            ax.set_axis_off()
-            continue
+    for k, ax in enumerate(axes):
         b = dataset.bearing.values[k]
         e = dataset.eccentricity.sel(bearing=b, station="middle")
         ax.plot(np.cos(circle), np.sin(circle), color="k", lw=0.6)
         ax.plot(e.sel(axis="x").values / clearances[k], e.sel(axis="y").values / clearances[k],
                 lw=1.0)
-        ax.set_xlim(-1.05, 1.05)
-        ax.set_ylim(-1.05, 1.05)
-        ax.set_aspect("equal")
-        ax.set_title(f"bearing {b}", fontsize=9)
-        ax.set_xlabel("e_x / c", fontsize=8)
-        ax.set_ylabel("e_y / c", fontsize=8)
-        ax.tick_params(labelsize=7)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return _save(plt, fig, path)
+        ax.set(xlim=(-1.05, 1.05), ylim=(-1.05, 1.05), aspect="equal")
+        _label_panel(ax, f"bearing {b}", "e_x / c", "e_y / c")
+    return _save_titled(plt, fig, path, title)
 
 
 # ---------------------------------------------------------------- studies (crankdyn study)
@@ -344,21 +346,16 @@ def plot_study_bearing(angles_deg, forces, moments, labels, bearing, path, title
     for ax in axes.ravel():
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return _save(plt, fig, path)
+    return _save_titled(plt, fig, path, title)
 
 
 def plot_study_misalignment(angles_deg, left, right, bearing, path, title="") -> str:
     """CRANKSYM Fig. 15: vertical eccentricity [um] at the left and right ends of a bearing."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(angles_deg, 1e6 * left, label=f"bearing {bearing} left")
-    ax.plot(angles_deg, 1e6 * right, "--", label=f"bearing {bearing} right")
-    ax.set_xlabel("crank angle [deg]")
-    ax.set_ylabel("vertical eccentricity [um]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _angle_lines(ax, angles_deg, [(1e6 * left, "-", f"bearing {bearing} left"),
+                                  (1e6 * right, "--", f"bearing {bearing} right")],
+                 "vertical eccentricity [um]")
     if title:
         ax.set_title(title, fontsize=10)
     return _save(plt, fig, path)
@@ -369,12 +366,9 @@ def plot_study_min_film(angles_deg, min_film, bearings, path, title="") -> str:
     (bearing, angle) [m])."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
-    for b, film in zip(bearings, min_film, strict=True):
-        ax.plot(angles_deg, 1e6 * film, label=f"bearing {b}")
-    ax.set_xlabel("crank angle [deg]")
-    ax.set_ylabel("minimum film [um]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _angle_lines(ax, angles_deg, [(1e6 * film, "-", f"bearing {b}")
+                                  for b, film in zip(bearings, min_film, strict=True)],
+                 "minimum film [um]")
     if title:
         ax.set_title(title, fontsize=10)
     return _save(plt, fig, path)
@@ -389,14 +383,8 @@ def plot_pressure_map_at_peak(dataset, path, title="") -> str:
 
     plt = _pyplot()
     maps = dataset.pressure_map
-    n = maps.sizes["map_bearing"]
-    cols = min(n, 3)
-    rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False)
-    for k, ax in enumerate(axes.ravel()):
-        if k >= n:
-            ax.set_axis_off()
-            continue
+    fig, axes = _panel_grid(plt, maps.sizes["map_bearing"], 3, (4.2, 3.0))
+    for k, ax in enumerate(axes):
         b = int(maps.map_bearing.values[k])
         force = dataset.bearing_force.sel(bearing=b).transpose("axis", "angle").values
         peak = float(dataset.angle.values[int(np.argmax(np.hypot(*force)))])
@@ -406,11 +394,7 @@ def plot_pressure_map_at_peak(dataset, path, title="") -> str:
         image = ax.pcolormesh(maps.beta.values, maps.z.values, 1e-6 * p, shading="auto",
                               cmap="viridis")
         fig.colorbar(image, ax=ax, label="pressure [MPa]")
-        ax.set_title(f"bearing {b}: {float(maps.map_angle.values[j]):g} deg "
-                     f"(peak load {peak:g} deg)", fontsize=8)
-        ax.set_xlabel("beta [deg] (from +x towards +y)", fontsize=8)
-        ax.set_ylabel("z / L", fontsize=8)
-        ax.tick_params(labelsize=7)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    return _save(plt, fig, path)
+        _label_panel(ax, f"bearing {b}: {float(maps.map_angle.values[j]):g} deg "
+                     f"(peak load {peak:g} deg)", "beta [deg] (from +x towards +y)", "z / L",
+                     title_size=8)
+    return _save_titled(plt, fig, path, title)

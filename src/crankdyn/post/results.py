@@ -89,6 +89,11 @@ def _attr_value(value: Any) -> Any:
     return value
 
 
+def _peak_magnitude(vectors: xr.DataArray) -> float:
+    """Largest ``hypot(x, y)`` over the angles of one bearing's ``(angle, axis)`` vectors."""
+    return float(np.hypot(*vectors.transpose("axis", "angle").values).max())
+
+
 @dataclass(frozen=True, eq=False)
 class Results:
     """A run's results; ``.dataset`` is the :class:`xarray.Dataset` (module doc);
@@ -200,13 +205,8 @@ class Results:
         rows = []
         for b in ds.bearing.values:
             sel = ds.sel(bearing=b)
-            row = {
-                "bearing": int(b),
-                "max_load": float(np.hypot(*sel.bearing_force.transpose("axis", "angle").values)
-                                  .max()),
-                "max_moment": float(np.hypot(*sel.bearing_moment.transpose("axis", "angle")
-                                             .values).max()),
-            }
+            row = {"bearing": int(b), "max_load": _peak_magnitude(sel.bearing_force),
+                   "max_moment": _peak_magnitude(sel.bearing_moment)}
             for name, fn in (("min_film", np.nanmin), ("max_pressure", np.nanmax)):
                 if name in ds and np.isfinite(sel[name].values).any():
                     row[name] = float(fn(sel[name].values))

@@ -57,8 +57,7 @@ def recovered_dataset(results: Results, model: Any) -> xr.Dataset:
     parts = [
         recovery.probe_history(structure, reduced, q, angles, model.operating.speed),
         recovery.pulley_angular_vibration(structure, reduced, q, angles),
-        recovery.coupled_frequencies(np.asarray(_dense(reduced.mass)),
-                                     np.asarray(_dense(reduced.stiffness)),
+        recovery.coupled_frequencies(reduced.mass, reduced.stiffness,  # dense or sparse
                                      min(model.outputs.n_modes, q.shape[1])),
     ]
     if model.outputs.stress_sections:
@@ -79,10 +78,6 @@ def _structure_and_reduction(results: Results, model: Any) -> tuple[Any, Any]:
 
     structure = build_crankshaft(model)
     return structure, reduce_for_model(model, structure)
-
-
-def _dense(matrix: Any) -> Any:
-    return matrix.toarray() if hasattr(matrix, "toarray") else matrix
 
 
 def summary_rows(results: Results) -> list[tuple[str, ...]]:

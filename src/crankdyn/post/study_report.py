@@ -37,13 +37,6 @@ def _block_labels(ds: xr.Dataset) -> list[str]:
         : ds.sizes["case"]]
 
 
-def _curves(ds: xr.Dataset) -> dict[str, np.ndarray]:
-    """Label -> (angle, axis) force and moment curves of the study's bearing."""
-    force = ds.force.transpose("case", "angle", "axis").values
-    moment = ds.moment.transpose("case", "angle", "axis").values
-    return {"labels": _labels(ds), "force": force, "moment": moment}
-
-
 def summary(ds: xr.Dataset) -> dict[str, Any]:
     """Plain numbers of a study Dataset: per case the max horizontal / vertical force [N] and
     moment [N m] of its bearing, the static maxima, the minimum film per bearing [m].
@@ -64,9 +57,9 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
                        max_vertical_force=float(f.sel(axis="y")),
                        max_vertical_moment=float(m.sel(axis="x")),
                        max_horizontal_moment=float(m.sel(axis="y")))
-        if "min_film" in ds and np.isfinite(ds.min_film.isel(case=k).values).any():
-            row["min_film"] = [float(v) for v in
-                               np.nanmin(ds.min_film.isel(case=k).values, axis=1)]
+        film = ds.min_film.isel(case=k).values if "min_film" in ds else None
+        if film is not None and np.isfinite(film).any():
+            row["min_film"] = [float(v) for v in np.nanmin(film, axis=1)]
         out["cases"][label] = row
     for var in ds.data_vars:
         if str(var).startswith("max_static_force_"):
@@ -107,18 +100,18 @@ def write_study_outputs(name: str, model: Any, outdir: str | Path, *, pool: str 
         plots.plot_study_misalignment(angle, ecc.sel(station="left").values,
                                       ecc.sel(station="right").values, b, png, title)
     else:
-        curves = _curves(ds)
-        labels, force = list(curves["labels"]), curves["force"]
+        b = int(ds.attrs["bearing"])
+        labels = _labels(ds)
+        force = ds.force.transpose("case", "angle", "axis").values
         if name == "dynamic-vs-static":
-            b = int(ds.attrs["bearing"])
             labels = ["dynamic"]
             statics = [str(v) for v in ds.data_vars if str(v).startswith("static_force_")]
             for var in statics:
                 labels.append(var.removeprefix("static_force_").replace("_", " ") + " (static)")
             force = np.concatenate([force] + [
                 ds[v].sel(bearing=b).transpose("angle", "axis").values[None] for v in statics])
-        plots.plot_study_bearing(angle, force, curves["moment"], labels,
-                                 int(ds.attrs["bearing"]), png, title)
+        plots.plot_study_bearing(angle, force, ds.moment.transpose("case", "angle", "axis").values,
+                                 labels, b, png, title)
     result = summary(ds)
     result["files"] = [str(nc), str(png)]
     return result

@@ -61,16 +61,24 @@ def averaged_jacobians(system: Any, states: Iterable[tuple[float, np.ndarray, np
     ConfigError
         If ``states`` is empty.
     """
+    K, C, count = _summed_jacobians((system, *state) for state in states)
+    return K / count, C / count
+
+
+def _summed_jacobians(items: Iterable[tuple[Any, float, np.ndarray, np.ndarray]]
+                      ) -> tuple[np.ndarray, np.ndarray, int]:
+    """Sums of ``dg/dx``, ``dg/dx'`` of ``system.forces`` over ``(system, t, x, x')`` and
+    their count; ConfigError if there are none."""
     K = C = None
     count = 0
-    for t, x, xd in states:
+    for system, t, x, xd in items:
         _, Ku, Cu = system.forces(t, np.asarray(x, float), np.asarray(xd, float))
         K = np.array(Ku, float) if K is None else K + Ku
         C = np.array(Cu, float) if C is None else C + Cu
         count += 1
     if count == 0:
         raise ConfigError("coupled_modes.states", "need at least one converged state")
-    return K / count, C / count
+    return K, C, count
 
 
 def _condense_undamped_massless(M: np.ndarray, C: np.ndarray, K: np.ndarray
@@ -139,14 +147,7 @@ def modes_from_matrices(M: np.ndarray, C: np.ndarray, K: np.ndarray, n: int,
     SolverError
         If the eigenproblem fails.
     """
-    M, C, K = (np.asarray(A, float) for A in (M, C, K))
-    m = M.shape[0]
-    if any(A.shape != (m, m) for A in (M, C, K)) or not all(
-            np.isfinite(A).all() for A in (M, C, K)):
-        raise ConfigError("coupled_modes", f"M {M.shape}, C {C.shape}, K {K.shape} must be "
-                          "finite, square and equal")
-    if int(n) != n or n < 1:
-        raise ConfigError("outputs.n_modes", f"must be an integer >= 1, got {n!r}")
+    M, C, K = _checked_matrices(M, C, K, n)
     condensed = 0
     if condense:
         M, C, K, condensed = _condense_undamped_massless(M, C, K)
@@ -156,15 +157,42 @@ def modes_from_matrices(M: np.ndarray, C: np.ndarray, K: np.ndarray, n: int,
         raise SolverError(f"coupled modes: eigenproblem failed ({err})") from None
     finite = np.isfinite(lam)
     lam_f = lam[finite]
-    mag = np.abs(lam_f)
-    osc = lam_f.imag > OSCILLATORY_TOL * np.maximum(mag, 1e-300)
-    lam_o = lam_f[osc]
+    tol = OSCILLATORY_TOL * np.maximum(np.abs(lam_f), 1e-300)
+    lam_o = _lowest_oscillatory(lam_f[lam_f.imag > tol], n, max_frequency)
+    return _modes_dataset(lam_o, {
+        "real_eigenvalues": int(np.count_nonzero(np.abs(lam_f.imag) <= tol)),
+        "infinite_eigenvalues": int(np.count_nonzero(~finite)),
+        "condensed_rows": condensed})
+
+
+def _checked_matrices(M: Any, C: Any, K: Any, n: int
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``M, C, K`` as float arrays; ConfigError for bad shapes, non-finite entries or n."""
+    M, C, K = (np.asarray(A, float) for A in (M, C, K))
+    m = M.shape[0]
+    if any(A.shape != (m, m) for A in (M, C, K)) or not all(
+            np.isfinite(A).all() for A in (M, C, K)):
+        raise ConfigError("coupled_modes", f"M {M.shape}, C {C.shape}, K {K.shape} must be "
+                          "finite, square and equal")
+    if int(n) != n or n < 1:
+        raise ConfigError("outputs.n_modes", f"must be an integer >= 1, got {n!r}")
+    return M, C, K
+
+
+def _lowest_oscillatory(lam_o: np.ndarray, n: int, max_frequency: float | None
+                        ) -> np.ndarray:
+    """Up to ``n`` of the oscillatory eigenvalues ``lam_o``, lowest ``|lambda|`` first (stable
+    order), those with ``|lambda| / 2 pi <= max_frequency`` when it is given."""
+    lam_o = lam_o[np.argsort(np.abs(lam_o), kind="stable")]
+    if max_frequency is not None:
+        lam_o = lam_o[np.abs(lam_o) / (2.0 * np.pi) <= max_frequency]
+    return lam_o[: int(n)]
+
+
+def _modes_dataset(lam_o: np.ndarray, attrs: dict[str, int]) -> xr.Dataset:
+    """Frequencies and damping ratios of the oscillatory eigenvalues ``lam_o``."""
     wn = np.abs(lam_o)
-    order = np.argsort(wn, kind="stable")
-    lam_o, wn = lam_o[order], wn[order]
     freq = wn / (2.0 * np.pi)
-    keep = np.ones(freq.size, bool) if max_frequency is None else freq <= max_frequency
-    lam_o, wn, freq = lam_o[keep][: int(n)], wn[keep][: int(n)], freq[keep][: int(n)]
     return xr.Dataset(
         {"coupled_frequency": ("mode", freq, {"units": "Hz", "long_name":
                                               "undamped natural frequency |lambda|/2pi"}),
@@ -173,11 +201,7 @@ def modes_from_matrices(M: np.ndarray, C: np.ndarray, K: np.ndarray, n: int,
          "coupled_damping_ratio": ("mode", -lam_o.real / wn,
                                    {"units": "1", "long_name": "damping ratio -Re/|lambda| "
                                     "(< 0: unstable)"})},
-        coords={"mode": ("mode", np.arange(1, freq.size + 1))},
-        attrs={"real_eigenvalues": int(np.count_nonzero(~osc & (lam_f.imag >= -OSCILLATORY_TOL
-                                                                * np.maximum(mag, 1e-300)))),
-               "infinite_eigenvalues": int(np.count_nonzero(~finite)),
-               "condensed_rows": condensed})
+        coords={"mode": ("mode", np.arange(1, freq.size + 1))}, attrs=attrs)
 
 
 def coupled_modes(system: Any, states: Iterable[tuple[float, np.ndarray, np.ndarray]],
@@ -200,15 +224,8 @@ def coupled_modes(system: Any, states: Iterable[tuple[float, np.ndarray, np.ndar
     xarray.Dataset
         :func:`modes_from_matrices`, with attr ``linearisation`` describing the averaging.
     """
-    K = C = None
-    count = 0
-    for item in states:
-        sys_i, (t, x, xd) = (item[0], item[1:]) if len(item) == 4 else (system, item)
-        Ki, Ci = averaged_jacobians(sys_i, [(t, x, xd)])
-        K, C = (Ki, Ci) if K is None else (K + Ki, C + Ci)
-        count += 1
-    if count == 0:
-        raise ConfigError("coupled_modes.states", "need at least one converged state")
+    K, C, count = _summed_jacobians(item if len(item) == 4 else (system, *item)
+                                    for item in states)
     ds = modes_from_matrices(system.mass_matrix, C / count, K / count, n, max_frequency)
     ds.attrs["linearisation"] = (f"cycle-averaged dg/dx, dg/dx' over {count} converged "
                                  "states, rotating frame")

@@ -30,11 +30,6 @@ from crankdyn.errors import ConfigError
 DEFAULT_GRID = (21, 120)
 
 
-def _bearing_states(system: Any, t: float, u: np.ndarray, v: np.ndarray) -> list[Any]:
-    """Fixed-frame ``(z, z_dot)`` of every bearing at a converged state (as the solver)."""
-    return system.bearing_states(t, u, v)  # the states the bearings were solved at
-
-
 def _regrid(f: dict[str, np.ndarray], z_rel: np.ndarray, beta: np.ndarray) -> tuple[Any, Any]:
     """(pressure, film) of ``f`` on ``(z_rel, beta)`` (identity if the grids agree)."""
     length = float(f["z"].max() - f["z"].min())
@@ -84,33 +79,52 @@ def film_maps(steps: Sequence[Any], step_angles_deg: np.ndarray,
     step_angles = np.asarray(step_angles_deg, float)
     pressure, thickness, grid = [], [], None
     for a in angles:
-        k = int(np.argmin(np.abs(step_angles - a)))
-        if abs(step_angles[k] - a) > 1e-6:
-            raise ConfigError("outputs.maps_every", f"no step at {a:g} deg (steps are at "
-                              f"multiples of {np.diff(step_angles[:2])[0]:g} deg)")
-        st = steps[k]
-        states = _bearing_states(st.system, st.t, st.state.u, st.state.v)
+        st = steps[_step_index(step_angles, a)]
+        states = st.system.bearing_states(st.t, st.state.u, st.state.v)  # as solved
         p_row, h_row = [], []
         for i in film:
-            brg = st.system.bearings[i]
-            z, zd = states[i]
-            if grid is None:
-                first = brg.fields(z, zd, st.system.omega) if hasattr(brg, "grid") else None
-                nz, nb = DEFAULT_GRID if first is None else first["pressure"].shape
-                grid = (np.linspace(-0.5, 0.5, nz), 2 * np.pi * np.arange(nb) / nb)
-            f = (brg.fields(z, zd, st.system.omega) if hasattr(brg, "grid") else
-                 brg.fields(z, zd, st.system.omega, grid=(grid[0].size, grid[1].size)))
+            f, grid = _bearing_fields(st.system.bearings[i], *states[i], st.system.omega, grid)
             p, h = _regrid(f, *grid)
             p_row.append(p)
             h_row.append(h)
         pressure.append(p_row)
         thickness.append(h_row)
+    return _maps_dataset(np.swapaxes(np.array(pressure), 0, 1),
+                         np.swapaxes(np.array(thickness), 0, 1), film, angles, grid)
+
+
+def _step_index(step_angles: np.ndarray, angle: float) -> int:
+    """Index of the step at ``angle`` [deg]; ConfigError if there is none."""
+    k = int(np.argmin(np.abs(step_angles - angle)))
+    if abs(step_angles[k] - angle) > 1e-6:
+        raise ConfigError("outputs.maps_every", f"no step at {angle:g} deg (steps are at "
+                          f"multiples of {np.diff(step_angles[:2])[0]:g} deg)")
+    return k
+
+
+def _bearing_fields(brg: Any, z: Any, zd: Any, omega: float, grid: Any
+                    ) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """``brg.fields`` at the state and the map grid ``(z_rel, beta)``: set on the first call
+    (``grid`` None) from this bearing's solver grid, or :data:`DEFAULT_GRID` if it has none.
+
+    A Reynolds bearing (``grid`` attribute) gives its solver-grid fields; a short bearing is
+    evaluated on the map grid."""
+    f = brg.fields(z, zd, omega) if hasattr(brg, "grid") else None
+    if grid is None:
+        nz, nb = DEFAULT_GRID if f is None else f["pressure"].shape
+        grid = (np.linspace(-0.5, 0.5, nz), 2 * np.pi * np.arange(nb) / nb)
+    if f is None:
+        f = brg.fields(z, zd, omega, grid=(grid[0].size, grid[1].size))
+    return f, grid
+
+
+def _maps_dataset(pressure: np.ndarray, thickness: np.ndarray, film: list[int],
+                  angles: np.ndarray, grid: tuple[np.ndarray, np.ndarray]) -> xr.Dataset:
+    """The maps (``(map_bearing, map_angle, z, beta)`` arrays) with their coordinates."""
     dims = ("map_bearing", "map_angle", "z", "beta")
     return xr.Dataset(
-        {"pressure_map": (dims, np.swapaxes(np.array(pressure), 0, 1),
-                          {"units": "Pa", "long_name": "film pressure (gauge)"}),
-         "film_map": (dims, np.swapaxes(np.array(thickness), 0, 1),
-                      {"units": "m", "long_name": "film thickness"})},
+        {"pressure_map": (dims, pressure, {"units": "Pa", "long_name": "film pressure (gauge)"}),
+         "film_map": (dims, thickness, {"units": "m", "long_name": "film thickness"})},
         coords={"map_bearing": ("map_bearing", np.array(film) + 1,
                                 {"long_name": "bearing with a film (others have no maps)"}),
                 "map_angle": ("map_angle", angles, {"units": "deg", "long_name": "crank angle"}),

@@ -41,9 +41,8 @@ from crankdyn.errors import ConfigError, SolverError
 from crankdyn.fe import beam
 from crankdyn.fe.structure import Structure
 
-__all__ = ["coupled_frequencies", "fixed_to_rotating", "probe_history",
-           "pulley_angular_vibration", "rotating_to_fixed", "section_stresses",
-           "spectral_derivative"]
+__all__ = ["coupled_frequencies", "fixed_to_rotating", "probe_history", "pulley_angular_vibration",
+           "rotating_to_fixed", "section_stresses", "spectral_derivative"]
 
 _J = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 DIRECTIONS: tuple[str, ...] = ("x", "y", "z")
@@ -83,8 +82,7 @@ def spectral_derivative(values: np.ndarray, period: float, order: int = 1) -> np
     if n % 2 == 0 and order % 2 == 1:
         factor[-1] = 0.0
     spectrum = np.fft.rfft(values, axis=0)
-    shape = (-1,) + (1,) * (values.ndim - 1)
-    return np.fft.irfft(spectrum * factor.reshape(shape), n=n, axis=0)
+    return np.fft.irfft(spectrum * factor.reshape((-1,) + (1,) * (values.ndim - 1)), n=n, axis=0)
 
 
 def _cycle(angles_rad: Any, n_rows: int) -> tuple[np.ndarray, float]:
@@ -200,10 +198,9 @@ def pulley_angular_vibration(structure: Structure, reduced: Any, q_history: Any,
         raise ConfigError("crankshaft.pulley", f"the structure has no {point!r} node set")
     rz = _node_displacements(structure, reduced, q, [structure.node(point)])[:, 0, 5]
     vib = np.degrees(rz - rz.mean())
-    n = vib.size
-    spectrum = np.fft.rfft(vib) / n
+    spectrum = np.fft.rfft(vib) / vib.size
     amplitude = 2.0 * np.abs(spectrum[1:])
-    if n % 2 == 0:
+    if vib.size % 2 == 0:
         amplitude[-1] /= 2.0  # the Nyquist term appears once
     orders = np.arange(1, spectrum.size) * (2.0 * np.pi / period)
     return xr.Dataset(
@@ -308,13 +305,13 @@ def section_stresses(structure: Structure, reduced: Any, q_history: Any, section
     specs = _section_list(sections)
     kinds = structure.meta.get("element_kinds")
     rows: list[np.ndarray] = []
-    info = []
-    for k, (name, z) in enumerate(specs):
+    elements: list[int] = []  # the element crossing each section
+    for k, (_, z) in enumerate(specs):
         e, x = _crossing_element(model, z, f"outputs.stress_sections[{k}].z")
         U = _node_displacements(structure, reduced, q, list(model.elements[e]))
         res = _element_resultants(model, e, x, U.reshape(q.shape[0], 12))
         rows.append(_stresses(model.sections[e], res))
-        info.append((name, z, e, kinds[e] if kinds is not None else "beam"))
+        elements.append(e)
     stack = np.array(rows) if rows else np.zeros((0, len(_STRESS_VARS), q.shape[0]))
     angle = np.degrees(np.asarray(np.arange(q.shape[0]) if angles_rad is None else angles_rad,
                                   dtype=float).ravel())
@@ -322,10 +319,10 @@ def section_stresses(structure: Structure, reduced: Any, q_history: Any, section
         raise ConfigError("angles_rad", f"need {q.shape[0]} angles, got {angle.size}")
     data = {v: (("section", "angle"), stack[:, i], {"units": unit})
             for i, (v, unit) in enumerate(_STRESS_VARS.items())}
-    coords = {"section": [i[0] for i in info], "angle": ("angle", angle, {"units": "deg"}),
-              "z": ("section", [i[1] for i in info], {"units": "m"}),
-              "element": ("section", [i[2] for i in info]),
-              "kind": ("section", [i[3] for i in info])}
+    coords = {"section": [name for name, _ in specs], "angle": ("angle", angle, {"units": "deg"}),
+              "z": ("section", [z for _, z in specs], {"units": "m"}),
+              "element": ("section", elements),
+              "kind": ("section", ["beam" if kinds is None else kinds[e] for e in elements])}
     return xr.Dataset(data, coords=coords, attrs={"frame": "element (local x along the beam)"})
 
 
