@@ -37,6 +37,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import xarray as xr
 
+from crankdyn.engine.loads import to_fixed, to_rotating
 from crankdyn.errors import ConfigError, SolverError
 from crankdyn.fe import beam
 from crankdyn.fe.structure import Structure
@@ -49,24 +50,19 @@ DIRECTIONS: tuple[str, ...] = ("x", "y", "z")
 
 
 # ---------------------------------------------------------------- frames and derivatives
-def _rotations(angles_rad: np.ndarray) -> np.ndarray:
-    """``(n, 3, 3)`` ``R(theta)``: rotating -> fixed components (CRANKSYM eq. 26 transposed)."""
-    c, s = np.cos(angles_rad), np.sin(angles_rad)
-    R = np.zeros((np.size(angles_rad), 3, 3))
-    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
-    return R
-
-
 def rotating_to_fixed(vectors: np.ndarray, angles_rad: np.ndarray) -> np.ndarray:
-    """Fixed-frame components of rotating-frame 3-vectors ``(n_angles, ..., 3)``."""
-    R = _rotations(np.asarray(angles_rad, dtype=float))
-    return np.einsum("aij,a...j->a...i", R, np.asarray(vectors, dtype=float))
+    """Fixed-frame components of rotating-frame 3-vectors ``(n_angles, ..., 3)`` (the
+    in-plane pair by :func:`crankdyn.engine.loads.to_fixed`, z unchanged)."""
+    out = np.array(vectors, dtype=float)
+    out[..., :2] = to_fixed(np.asarray(angles_rad, dtype=float), out[..., :2])
+    return out
 
 
 def fixed_to_rotating(vectors: np.ndarray, angles_rad: np.ndarray) -> np.ndarray:
     """Rotating-frame components of fixed-frame 3-vectors ``(n_angles, ..., 3)``."""
-    R = _rotations(np.asarray(angles_rad, dtype=float))
-    return np.einsum("aji,a...j->a...i", R, np.asarray(vectors, dtype=float))
+    out = np.array(vectors, dtype=float)
+    out[..., :2] = to_rotating(np.asarray(angles_rad, dtype=float), out[..., :2])
+    return out
 
 
 def spectral_derivative(values: np.ndarray, period: float, order: int = 1) -> np.ndarray:
