@@ -40,6 +40,7 @@ STUB_FLEXIBLE = 0.5
 
 
 def massless(material: Material) -> Material:
+    """``material`` with a negligible density (1e-12 of it): stiffness without mass."""
     return Material(E=material.E, G=material.G, rho=1e-12 * material.rho)
 
 
@@ -53,7 +54,7 @@ def add_stub(mesh: _Mesh, face: int, mid: int, section: Section, material: Mater
 
 
 def half_disc(node: int, rho: float, width: float, thickness: float, outward: np.ndarray,
-               name: str) -> PointMass:
+              name: str) -> PointMass:
     """Half-disc web end beyond a web beam end, CG 4R/(3 pi) outward (module docstring)."""
     radius = width / 2
     mass = rho * thickness * math.pi * radius**2 / 2
@@ -67,7 +68,7 @@ def half_disc(node: int, rho: float, width: float, thickness: float, outward: np
 
 
 def add_web(mesh: _Mesh, axis_node: int, pin_point: np.ndarray, throw: ThrowGeometry,
-         thickness: float, geom: CrankGeometry, label: str, journal_diameter: float) -> int:
+            thickness: float, geom: CrankGeometry, label: str, journal_diameter: float) -> int:
     """Radial web from an axis node to a new node at ``pin_point``; returns the pin node."""
     f = geom.web_stiffness_factor
     stiff = Material(E=f * geom.material.E, G=f * geom.material.G, rho=1e-12 * geom.material.rho)
@@ -82,9 +83,9 @@ def add_web(mesh: _Mesh, axis_node: int, pin_point: np.ndarray, throw: ThrowGeom
     radial = (pin_point - mesh.coords[axis_node]) / throw.radius
     rho = geom.material.rho
     mesh.masses.append(half_disc(axis_node, rho, throw.web_width, thickness, -radial,
-                                  f"web.{label}.journal_end"))
+                                 f"web.{label}.journal_end"))
     mesh.masses.append(half_disc(nodes[-1], rho, throw.web_width, thickness, radial,
-                                  f"web.{label}.pin_end"))
+                                 f"web.{label}.pin_end"))
     return nodes[-1]
 
 
@@ -102,7 +103,7 @@ class OffsetBeam:
 
 
 def add_overlap(mesh: _Mesh, geom: CrankGeometry, throw: ThrowGeometry, journal_diameter: float,
-             direction: np.ndarray, a: int, b: int, label: str) -> None:
+                direction: np.ndarray, a: int, b: int, label: str) -> None:
     """Overlap beam along z through a web, where the journal and pin sections overlap."""
     lens = circle_overlap(journal_diameter / 2, throw.pin_diameter / 2, throw.radius)
     if lens is None:
@@ -139,8 +140,6 @@ def offset_beam_stiffness(links: tuple[OffsetBeam, ...], coords: np.ndarray,
     K = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                       shape=(n_dof, n_dof))
     return ((K + K.T) * 0.5).tocsr()
-
-
 
 
 #: Length of the lens zone of a split-pin joint in pin diameters, for axial force, shear and

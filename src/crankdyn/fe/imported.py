@@ -40,6 +40,8 @@ from crankdyn.fe import nastran_dmig
 from crankdyn.fe.structure import COMPONENTS, Structure
 
 HEADER = ("name", "x", "y", "z", *COMPONENTS)
+#: Default matrix names per format (``mass_name``, ``stiffness_name`` override them).
+DEFAULT_NAMES = {"op4": ("MAA", "KAA"), "dmig": ("MAAX", "KAAX")}
 
 
 def read_nodes(path: str | Path, n_dof: int,
@@ -267,20 +269,18 @@ def load_imported(spec: Any) -> Structure:
     if nodes is None:
         raise ConfigError("crankshaft.imported.nodes", "a node table (CSV) is required")
     if get("op4") is not None:
-        return load_op4(get("op4"), nodes, mass=get("mass_name", "MAA") or "MAA",
-                        stiffness=get("stiffness_name", "KAA") or "KAA")
+        mass, stiffness = DEFAULT_NAMES["op4"]
+        return load_op4(get("op4"), nodes, mass=get("mass_name") or mass,
+                        stiffness=get("stiffness_name") or stiffness)
     if get("dmig") is not None:
-        return load_dmig(get("dmig"), get("dmig"), nodes,
-                         mass=get("mass_name", "MAAX") or "MAAX",
-                         stiffness=get("stiffness_name", "KAAX") or "KAAX")
+        mass, stiffness = DEFAULT_NAMES["dmig"]
+        return load_dmig(get("dmig"), get("dmig"), nodes, mass=get("mass_name") or mass,
+                         stiffness=get("stiffness_name") or stiffness)
     if get("mass") is None or get("stiffness") is None:
         raise ConfigError("crankshaft.imported", "give 'mass' and 'stiffness' (Matrix Market), "
                           "'op4' or 'dmig'")
     return load_matrix_market(get("mass"), get("stiffness"), nodes)
 
-
-#: Default matrix names per format (``mass_name``, ``stiffness_name`` override them).
-DEFAULT_NAMES = {"op4": ("MAA", "KAA"), "dmig": ("MAAX", "KAAX")}
 
 
 def build_imported_crankshaft(model: Any) -> Structure:

@@ -31,7 +31,7 @@ class Master:
 
 
 def tie_masters(K: sp.csr_matrix, M: sp.csr_matrix, coords: np.ndarray, masters: list[Master],
-         geom: CrankGeometry, meta: dict) -> Structure:
+                geom: CrankGeometry, meta: dict) -> Structure:
     n_mesh = coords.shape[0]
     M = M + sum((_distributed_mass(coords, m, n_mesh) for m in masters if m.tie == "mass"),
                 sp.csr_matrix(M.shape))
@@ -71,11 +71,16 @@ def _rigid_fit(coords: np.ndarray, slaves: np.ndarray, point: np.ndarray) -> np.
     return np.linalg.solve(A.T @ A, A.T)
 
 
+def _translation_dofs(nodes: np.ndarray) -> np.ndarray:
+    """Mesh DOF (3 per node, node-major) of ``nodes``."""
+    return (3 * nodes[:, None] + np.arange(3)).ravel()
+
+
 def _distributed_mass(coords: np.ndarray, master: Master, n_mesh: int) -> sp.csr_matrix:
     if master.slaves.size < 3:
         raise ConfigError("crankshaft.counterweights", f"{master.name}: no web nodes to carry it")
     W = _rigid_fit(coords, master.slaves, master.point)
-    dofs = (3 * master.slaves[:, None] + np.arange(3)).ravel()
+    dofs = _translation_dofs(master.slaves)
     block = W.T @ master.mass @ W
     r, c = np.meshgrid(dofs, dofs, indexing="ij")
     return sp.csr_matrix((block.ravel(), (r.ravel(), c.ravel())), shape=(3 * n_mesh,) * 2)
@@ -83,7 +88,7 @@ def _distributed_mass(coords: np.ndarray, master: Master, n_mesh: int) -> sp.csr
 
 def _rbe3_penalty(coords, master: Master, dofs: np.ndarray, E: float, n_full: int):
     W = _rigid_fit(coords, master.slaves, master.point)
-    slave_dofs = (3 * master.slaves[:, None] + np.arange(3)).ravel()
+    slave_dofs = _translation_dofs(master.slaves)
     B = sp.lil_matrix((6, n_full))
     B[:, dofs] = np.eye(6)
     B[:, slave_dofs] = -W

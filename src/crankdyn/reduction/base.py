@@ -355,7 +355,7 @@ def check_dofs(dofs: Any, n_dof: int, path: str) -> np.ndarray:
 
 
 def check_square_pair(M: Any, K: Any) -> int:
-    """Check that ``M`` and ``K`` are square, of equal size and finite; return ``n``."""
+    """Check that ``M`` and ``K`` are square and of equal size; return ``n``."""
     if M.ndim != 2 or M.shape[0] != M.shape[1] or M.shape != K.shape:
         raise ConfigError("M, K", f"must be square and equal in size, got {M.shape}, {K.shape}")
     return int(M.shape[0])
@@ -378,3 +378,10 @@ def submatrix(A: Any, rows: np.ndarray, cols: np.ndarray) -> Any:
 def to_dense(A: Any) -> np.ndarray:
     """Dense copy of a sparse or dense matrix."""
     return A.toarray() if sp.issparse(A) else np.array(A, dtype=float)
+
+
+def condense(solve: Solver, K_ib: Any) -> np.ndarray:
+    """``−K_ii⁻¹ K_ib`` (dense, ``n_i x n_b``) with ``solve = K_ii⁻¹``: the interior rows of
+    the static constraint modes (Guyan; CRANKSYM eq. 4 ``T^ℓ``, eq. 9)."""
+    K_ib = to_dense(K_ib)
+    return -np.asarray(solve(K_ib)).reshape(K_ib.shape)

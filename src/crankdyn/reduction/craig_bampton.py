@@ -18,6 +18,7 @@ import scipy.sparse.linalg as spla
 from crankdyn.errors import ConfigError, ReductionError
 from crankdyn.reduction.base import (
     Basis,
+    Solver,
     check_dofs,
     check_gram,
     check_square_pair,
@@ -30,6 +31,8 @@ from crankdyn.reduction.guyan import constraint_modes
 
 #: Interiors up to this size are solved with dense LAPACK, larger ones with ARPACK.
 DENSE_LIMIT = 600
+#: How a singular interior stiffness is named in the error.
+INTERIOR = "interior stiffness K_ii (boundary fixed)"
 
 
 def craig_bampton(M: Any, K: Any, boundary: Any, n_modes: int = 20) -> Basis:
@@ -64,8 +67,10 @@ def craig_bampton(M: Any, K: Any, boundary: Any, n_modes: int = 20) -> Basis:
         raise ConfigError(
             "n_modes", f"must be an integer in 0..{interior.size} (interior DOF), got {n_modes}"
         )
-    psi = constraint_modes(K, boundary, what="interior stiffness K_ii (boundary fixed)")
-    values, phi_i = fixed_interface_modes(M, K, interior, int(n_modes))
+    solve = (factorize(submatrix(K, interior, interior), what=INTERIOR) if interior.size
+             else None)  # one factorisation for the constraint and the normal modes
+    psi = constraint_modes(K, boundary, solve=solve)
+    values, phi_i = fixed_interface_modes(M, K, interior, int(n_modes), solve=solve)
     phi = np.zeros((n, phi_i.shape[1]))
     phi[interior] = phi_i
     T = np.hstack([psi, phi])
@@ -79,14 +84,18 @@ def craig_bampton(M: Any, K: Any, boundary: Any, n_modes: int = 20) -> Basis:
 
 
 def fixed_interface_modes(
-    M: Any, K: Any, interior: np.ndarray, n_modes: int
+    M: Any, K: Any, interior: np.ndarray, n_modes: int, *, solve: Solver | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest ``n_modes`` eigenpairs of ``(K_ii, M_ii)``, M_ii-normalised and checked."""
+    """Lowest ``n_modes`` eigenpairs of ``(K_ii, M_ii)``, M_ii-normalised and checked.
+
+    ``solve``: a factorisation ``K_ii⁻¹`` already at hand (else ``K_ii`` is factorised here).
+    """
     if n_modes == 0:
         return np.zeros(0), np.zeros((interior.size, 0))
     K_ii = submatrix(K, interior, interior)
     M_ii = submatrix(M, interior, interior)
-    solve = factorize(K_ii, what="interior stiffness K_ii (boundary fixed)")
+    if solve is None:
+        solve = factorize(K_ii, what=INTERIOR)
     if interior.size <= DENSE_LIMIT or n_modes >= interior.size - 1:
         values, vectors = sla.eigh(
             to_dense(K_ii), to_dense(M_ii), subset_by_index=[0, n_modes - 1]

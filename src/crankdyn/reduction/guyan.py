@@ -11,7 +11,15 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from crankdyn.reduction.base import Basis, check_dofs, complement, factorize, submatrix
+from crankdyn.reduction.base import (
+    Basis,
+    Solver,
+    check_dofs,
+    complement,
+    condense,
+    factorize,
+    submatrix,
+)
 
 
 def guyan(K: Any, master: Any, *, M: Any = None) -> Basis:
@@ -50,16 +58,20 @@ def guyan(K: Any, master: Any, *, M: Any = None) -> Basis:
 
 
 def constraint_modes(
-    K: Any, boundary: np.ndarray, what: str = "interior (slave) stiffness K_ss"
+    K: Any, boundary: np.ndarray, what: str = "interior (slave) stiffness K_ss", *,
+    solve: Solver | None = None,
 ) -> np.ndarray:
-    """``n x n_b`` static constraint modes: unit at one boundary DOF, ``−K_ii⁻¹K_ib`` inside."""
+    """``n x n_b`` static constraint modes: unit at one boundary DOF, ``−K_ii⁻¹K_ib`` inside.
+
+    ``solve``: a factorisation ``K_ii⁻¹`` of the interior stiffness already at hand (else
+    ``K_ii`` is factorised here, a singular one reported naming ``what``).
+    """
     n = int(K.shape[0])
     interior = complement(boundary, n)
     T = np.zeros((n, boundary.size))
     T[boundary, np.arange(boundary.size)] = 1.0
     if interior.size:
-        solve = factorize(submatrix(K, interior, interior), what=what)
-        K_ib = submatrix(K, interior, boundary)
-        K_ib = K_ib.toarray() if sp.issparse(K_ib) else K_ib
-        T[interior] = -np.asarray(solve(K_ib)).reshape(interior.size, boundary.size)
+        if solve is None:
+            solve = factorize(submatrix(K, interior, interior), what=what)
+        T[interior] = condense(solve, submatrix(K, interior, boundary))
     return T

@@ -164,6 +164,19 @@ def reduce_structure(
     ReductionError
         A singular substructure, rank-deficient loads, or a basis failing its self-check.
     """
+    shifts, counts = _check_options(method, n_vectors, supports, shifts)
+    bearings = bearing_points(structure)
+    names = bearings if method in ("ritz2", "ritz", "none") else bearings + pin_points(structure)
+    dofs = point_dofs(structure, names)
+    retained = np.concatenate([dofs[n] for n in names])
+    basis, info = _basis(structure, method, names, retained, n_vectors, counts, load_vectors,
+                         interface_inertia=interface_inertia, supports=supports, shifts=shifts)
+    return _assemble(structure, basis, names, dofs, info)
+
+
+def _check_options(method: str, n_vectors: Any, supports: Any,
+                   shifts: Any) -> tuple[tuple, tuple]:
+    """Validate the options of :func:`reduce_structure`: ``(shifts, vector counts)``."""
     if method not in METHODS:
         raise ConfigError("reduction.method", f"must be one of {METHODS}, got {method!r}")
     shifts = tuple(np.atleast_1d(np.asarray(shifts, dtype=object)).tolist())
@@ -175,38 +188,35 @@ def reduce_structure(
             or not all(isinstance(c, int | np.integer) and c >= 1 for c in counts)):
         raise ConfigError("reduction.n_vectors", "must be an integer >= 1 (or, for ritz2, a "
                           f"pair of them), got {n_vectors!r}")
-    bearings = bearing_points(structure)
-    names = bearings if method in ("ritz2", "ritz", "none") else bearings + pin_points(structure)
-    dofs = point_dofs(structure, names)
-    retained = np.concatenate([dofs[n] for n in names])
+    return shifts, counts
+
+
+def _basis(structure: Structure, method: str, names: list[str], retained: np.ndarray,
+           n_vectors: Any, counts: tuple, load_vectors: Any, *, interface_inertia: bool,
+           supports: Any, shifts: tuple) -> tuple[Basis, dict[str, Any]]:
+    """The checked basis of ``method`` on the retained points ``names`` and its info."""
     M, K = structure.mass, structure.stiffness
-    info: dict[str, Any] = {}
+    if method == "craig-bampton":
+        return craig_bampton(M, K, boundary=retained, n_modes=int(n_vectors)), {}
+    if method == "guyan":
+        return guyan(K, master=retained, M=M), {}
+    if method == "none":
+        return Basis(T=sp.identity(structure.n_dof, format="csr"), method="none",
+                     retained_dofs=retained, retained_columns=retained,
+                     rank=structure.n_dof), {}
+    F = _loads(structure, load_vectors)
     if method == "ritz2":
-        F = _loads(structure, load_vectors)
         T, _, info = two_level_ritz(structure, F, names, n_vectors,
                                     interface_inertia=interface_inertia, supports=supports,
                                     shifts=shifts)
-        basis = Basis.checked(
-            T, M, method="ritz2", retained_dofs=retained,
-            retained_columns=np.arange(retained.size),
-            orthonormal=slice(retained.size, T.shape[1]), info=info,
-        )
-    elif method == "ritz":
-        T, _, info = one_level_ritz(structure, _loads(structure, load_vectors), names,
-                                    int(counts[-1]), interface_inertia=interface_inertia)
-        basis = Basis.checked(
-            T, M, method="ritz", retained_dofs=retained,
-            retained_columns=np.arange(retained.size),
-            orthonormal=slice(retained.size, T.shape[1]), info=info,
-        )
-    elif method == "craig-bampton":
-        basis = craig_bampton(M, K, boundary=retained, n_modes=int(n_vectors))
-    elif method == "guyan":
-        basis = guyan(K, master=retained, M=M)
     else:
-        basis = Basis(T=sp.identity(structure.n_dof, format="csr"), method="none",
-                      retained_dofs=retained, retained_columns=retained, rank=structure.n_dof)
-    return _assemble(structure, basis, names, dofs, info)
+        T, _, info = one_level_ritz(structure, F, names, int(counts[-1]),
+                                    interface_inertia=interface_inertia)
+    basis = Basis.checked(
+        T, M, method=method, retained_dofs=retained, retained_columns=np.arange(retained.size),
+        orthonormal=slice(retained.size, T.shape[1]), info=info,
+    )
+    return basis, info
 
 
 def _loads(structure: Structure, load_vectors: Any) -> np.ndarray:

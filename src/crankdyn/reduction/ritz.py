@@ -19,14 +19,14 @@ substructure is restrained by its interface.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from crankdyn.errors import ConfigError, ReductionError
-from crankdyn.reduction.base import Basis, Solver, check_square_pair, factorize
+from crankdyn.reduction.base import Basis, Solver, check_gram, check_square_pair, factorize
 
 #: A vector whose M-norm falls below this fraction of its norm before orthogonalisation is
 #: dependent on the previous ones and is deflated (dropped).
@@ -84,7 +84,7 @@ def ritz_basis(
             "n", f"number of Ritz vectors must be an integer >= the {F.shape[1]} load vectors, "
             f"got {n}"
         )
-    solve, sigma = _solver_with_shift(M, K, shift)
+    solve, sigma = shifted_solver(M, K, shift)
     Phi = block_ritz(M, solve, F, int(n), dependent_loads="raise")
     return Basis.checked(
         Phi, M, method="ritz", orthonormal=slice(None),
@@ -109,10 +109,6 @@ def _load_block(F: Any, n_dof: int) -> np.ndarray:
 def shifted_solver(M: Any, K: Any, shift: float | None = None) -> tuple[Solver, float]:
     """``(K + σM)⁻¹`` and σ: the given ``shift``, else 0, else (``K`` singular) the automatic
     shift of the module docstring."""
-    return _solver_with_shift(M, K, shift)
-
-
-def _solver_with_shift(M: Any, K: Any, shift: float | None) -> tuple[Solver, float]:
     if shift is not None:
         if not np.isfinite(shift):
             raise ConfigError("shift", f"must be finite, got {shift}")
@@ -143,25 +139,45 @@ def block_ritz(
     (step 4a becomes ``(K − σ_j M) X_i = M X_{i−1}``: shift-invert, a rational Krylov space,
     Ruhe 1984, Linear Algebra Appl. 58:391); empty: Table 1 as published.
     """
-    later = tuple(later) or (solve,)
-    X = _orthonormalize_block(M, np.asarray(solve(F)), np.zeros((F.shape[0], 0)))  # step 3
+    blocks = krylov_blocks(M, solve, F, later)
+    X = next(blocks)  # step 3
     if X.shape[1] < F.shape[1] and dependent_loads == "raise":
         raise ReductionError(
             f"rank-deficient load vectors: only {X.shape[1]} of {F.shape[1]} static responses "
             f"are M-independent (deflation tolerance {DEFLATION_TOL:g})"
         )
-    blocks = [X[:, :n]]
-    total = blocks[0].shape[1]
+    kept = [X[:, :n]]
+    total = kept[0].shape[1]
     while 0 < total < n:
+        Y = next(blocks, None)
+        if Y is None:
+            break  # invariant subspace reached
+        kept.append(Y[:, : n - total])
+        total += kept[-1].shape[1]
+    return np.hstack(kept)
+
+
+def krylov_blocks(
+    M: Any, solve: Solver, F: np.ndarray, later: Sequence[Solver] = ()
+) -> Iterator[np.ndarray]:
+    """The blocks of Table 1, one at a time (each computed when asked for).
+
+    First the M-orthonormalised static block ``solve(F)`` (step 3), then ``step(M X_prev)``
+    with the solvers of ``later`` in turn (default: ``solve``; step 4a), each
+    M-orthonormalised against all earlier blocks (steps 4b–4d). Ends when a block is empty:
+    the Krylov space is invariant.
+    """
+    later = tuple(later) or (solve,)
+    blocks = [_orthonormalize_block(M, np.asarray(solve(F)), np.zeros((F.shape[0], 0)))]
+    yield blocks[0]
+    while True:
         step = later[(len(blocks) - 1) % len(later)]
         Y = np.asarray(step(np.asarray(M @ blocks[-1])))  # step 4a: K X_i = M X_{i-1}
-        previous = np.hstack(blocks)
-        Y = _orthonormalize_block(M, Y, previous)  # steps 4b–4d
+        Y = _orthonormalize_block(M, Y, np.hstack(blocks))  # steps 4b–4d
         if Y.shape[1] == 0:
-            break  # invariant subspace reached
-        blocks.append(Y[:, : n - total])
-        total += blocks[-1].shape[1]
-    return np.hstack(blocks)
+            return
+        blocks.append(Y)
+        yield Y
 
 
 def _orthonormalize_block(M: Any, Y: np.ndarray, previous: np.ndarray) -> np.ndarray:
@@ -175,7 +191,7 @@ def _orthonormalize_block(M: Any, Y: np.ndarray, previous: np.ndarray) -> np.nda
     """
     Y = np.array(Y, dtype=float)
     MY = np.asarray(M @ Y)  # kept equal to M @ Y by the same linear updates (M symmetric)
-    norms0 = np.sqrt(np.maximum(np.einsum("ij,ij->j", Y, MY), 0.0))
+    norms0 = _m_norms(Y, MY)
     keep = norms0 > 0.0
     Y, MY = Y[:, keep] / norms0[keep], MY[:, keep] / norms0[keep]  # step 3b: M-normalise
     for _ in range(2):  # steps 4b and 4c: against all previous blocks, twice
@@ -185,8 +201,7 @@ def _orthonormalize_block(M: Any, Y: np.ndarray, previous: np.ndarray) -> np.nda
     columns: list[np.ndarray] = []
     remaining = list(range(Y.shape[1]))
     while remaining:
-        norms = np.sqrt(np.maximum(np.einsum("ij,ij->j", Y[:, remaining], MY[:, remaining]),
-                                   0.0))
+        norms = _m_norms(Y[:, remaining], MY[:, remaining])
         best = int(np.argmax(norms))
         if norms[best] <= DEFLATION_TOL:
             break  # all remaining vectors depend on the accepted ones: deflate them
@@ -209,6 +224,47 @@ def _orthonormalize_block(M: Any, Y: np.ndarray, previous: np.ndarray) -> np.nda
     return np.column_stack(columns)
 
 
-def _m_norms(M: Any, Y: np.ndarray) -> np.ndarray:
-    MY = np.asarray(M @ Y)
+def _m_norms(Y: np.ndarray, MY: np.ndarray) -> np.ndarray:
+    """M-norms of the columns of ``Y`` given ``MY = M @ Y`` (round-off negatives -> 0)."""
     return np.sqrt(np.maximum(np.einsum("ij,ij->j", Y, MY), 0.0))
+
+
+#: A load column smaller than this fraction of the largest on a substructure counts as zero.
+ZERO_LOAD = 1e-12
+
+
+def restrained_ritz(M: Any, solve: Solver, F: np.ndarray, n: int, what: str, *,
+                    later: Sequence[Solver] = (), krylov: bool = True) -> np.ndarray:
+    """Checked Ritz vectors of a restrained part (a substructure, or the interior of the
+    structure with its retained DOF fixed) from the loads ``F`` on it, ``solve = K⁻¹``.
+
+    Loads that vanish on the part (:func:`nonzero_mask`) are dropped and dependent ones
+    deflated (:func:`block_ritz`); ``krylov=False`` keeps the static block only.
+
+    Raises
+    ------
+    ConfigError
+        More nonzero load vectors than ``n``.
+    ReductionError
+        Vectors failing their M-orthonormality check.
+    """
+    F = F[:, nonzero_mask(F)]
+    if F.shape[1] > n:
+        raise ConfigError(
+            "n_vectors", f"{what} carries {F.shape[1]} load vectors, more than n_vectors = {n}"
+        )
+    if F.shape[1] == 0:
+        return np.zeros((F.shape[0], 0))
+    if krylov:
+        X = block_ritz(M, solve, F, n, dependent_loads="deflate", later=later)
+    else:  # the static block only
+        X = _orthonormalize_block(M, np.asarray(solve(F)), np.zeros((F.shape[0], 0)))
+    check_gram(X.T @ np.asarray(M @ X), orthonormal=slice(None), what=f"{what} Ritz vectors")
+    return X
+
+
+def nonzero_mask(F: np.ndarray) -> np.ndarray:
+    """Columns of ``F`` larger than :data:`ZERO_LOAD` times the largest (none if all zero)."""
+    size = np.max(np.abs(F), axis=0) if F.size else np.zeros(F.shape[1])
+    top = float(size.max()) if size.size else 0.0
+    return size > ZERO_LOAD * top if top > 0 else np.zeros(F.shape[1], dtype=bool)

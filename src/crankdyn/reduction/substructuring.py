@@ -55,200 +55,41 @@ block keeps its most informative directions.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from crankdyn.errors import ConfigError, ReductionError
-from crankdyn.fe.structure import COMPONENTS, Structure
+from crankdyn.fe.structure import Structure
 from crankdyn.reduction.base import (
     check_gram,
     complement,
+    condense,
     factorize,
     factorize_indefinite,
     submatrix,
 )
-from crankdyn.reduction.loads import bearing_points, point_dofs, rigid_body_modes
-from crankdyn.reduction.ritz import _orthonormalize_block, block_ritz, shifted_solver
+from crankdyn.reduction.guyan import constraint_modes
+from crankdyn.reduction.level_one import (
+    PLANE_TOL,
+    LevelOne,
+    Substructure,
+    level_one,
+    split_at_bearings,
+)
+from crankdyn.reduction.loads import point_dofs, rigid_body_modes
+from crankdyn.reduction.ritz import (
+    ZERO_LOAD,
+    _orthonormalize_block,
+    krylov_blocks,
+    nonzero_mask,
+    restrained_ritz,
+    shifted_solver,
+)
 
-#: Nodes closer than this fraction of the shaft length to a mid-bearing plane lie on the cut.
-PLANE_TOL = 1e-7
-#: A load column smaller than this fraction of the largest on a substructure counts as zero.
-ZERO_LOAD = 1e-12
-
-
-@dataclass(frozen=True, eq=False)
-class Substructure:
-    """One level-1 substructure: its internal DOF and its part of ``T₁``.
-
-    ``interior``: global DOF; ``adjacent``: positions in ``₁U_r`` of the retained DOF it
-    couples to; ``X``: its Ritz vectors; ``T``: its constraint modes ``−K_ii⁻¹K_ia``;
-    ``columns``: positions of its Ritz coordinates ``u^ℓ`` in ``₁u``.
-    """
-
-    interior: np.ndarray
-    adjacent: np.ndarray
-    X: np.ndarray
-    T: np.ndarray
-    columns: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class LevelOne:
-    """Level-1 reduction: ``₁u = [₁U_r, u^0, u^1, ...]``."""
-
-    retained: np.ndarray
-    substructures: tuple[Substructure, ...]
-
-    @property
-    def size(self) -> int:
-        """Number of level-1 coordinates."""
-        return int(self.retained.size + sum(s.columns.size for s in self.substructures))
-
-    def project(self, A: sp.spmatrix) -> np.ndarray:
-        """``T₁ᵀ A T₁`` (dense), computed substructure by substructure."""
-        r = self.retained
-        A = sp.csr_matrix(A)
-        out = np.zeros((self.size, self.size))
-        out[: r.size, : r.size] = A[r][:, r].toarray()
-        for s in self.substructures:
-            rows = np.concatenate([s.interior, r[s.adjacent]])
-            cols = np.concatenate([s.columns, s.adjacent])
-            n_i, n_x, n_a = s.interior.size, s.X.shape[1], s.adjacent.size
-            T_loc = np.zeros((n_i + n_a, n_x + n_a))
-            T_loc[:n_i, :n_x] = s.X
-            T_loc[:n_i, n_x:] = s.T
-            T_loc[n_i:, n_x:] = np.eye(n_a)
-            A_loc = A[rows][:, rows]
-            G = T_loc.T @ np.asarray(A_loc @ T_loc)
-            G[n_x:, n_x:] -= A_loc[n_i:, n_i:].toarray()  # the ₁U_r block is counted once
-            out[np.ix_(cols, cols)] += G
-        return 0.5 * (out + out.T)
-
-    def project_stiffness(self, K: sp.spmatrix) -> np.ndarray:
-        """``T₁ᵀ K T₁`` for the stiffness the constraint modes were built from (eq. 6).
-
-        ``K_ii T = −K_ia`` makes the constraint modes K-orthogonal to the Ritz vectors and
-        reduces the interface block to the Schur complement ``K_aa + K_ai T``, so only the
-        small products are formed (same result as :meth:`project` to solver round-off,
-        about half its cost on the solid V6).
-        """
-        r = self.retained
-        K = sp.csr_matrix(K)
-        out = np.zeros((self.size, self.size))
-        out[: r.size, : r.size] = K[r][:, r].toarray()
-        for s in self.substructures:
-            K_ai = K[r[s.adjacent]][:, s.interior]
-            out[np.ix_(s.adjacent, s.adjacent)] += np.asarray(K_ai @ s.T)
-            X_K = np.asarray(K[s.interior][:, s.interior] @ s.X)
-            out[np.ix_(s.columns, s.columns)] += s.X.T @ X_K
-        return 0.5 * (out + out.T)
-
-    def project_load(self, F: np.ndarray) -> np.ndarray:
-        """``T₁ᵀ F``."""
-        out = np.zeros((self.size, F.shape[1]))
-        out[: self.retained.size] = F[self.retained]
-        for s in self.substructures:
-            out[s.columns] += s.X.T @ F[s.interior]
-            out[s.adjacent] += s.T.T @ F[s.interior]
-        return out
-
-    def expand(self, Q: np.ndarray) -> np.ndarray:
-        """``T₁ Q`` for ``Q`` (``size x k``)."""
-        n_dof = int(self.retained.size + sum(s.interior.size for s in self.substructures))
-        out = np.zeros((n_dof, Q.shape[1]))
-        out[self.retained] = Q[: self.retained.size]
-        for s in self.substructures:
-            out[s.interior] = s.X @ Q[s.columns] + s.T @ Q[s.adjacent]
-        return out
-
-
-def split_at_bearings(structure: Structure, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Cut at every bearing mid-plane: ``(retained DOF ₁U_r, label of every DOF)``.
-
-    Labels are 0 (nose), 1..n_b−1 (bays), n_b (tail); −1 for retained DOF. DOF of nodes on a
-    mid-plane and ``keep`` are retained; any DOF still coupled (in ``K`` or ``M``) to a DOF of
-    another substructure is moved to the retained set, so that the cut is valid for any mesh.
-    """
-    z_mid = np.sort([structure.coords[structure.node(f"bearing{i}.middle"), 2]
-                     for i in _bearing_indices(structure)])
-    z = structure.coords[:, 2]
-    tol = PLANE_TOL * max(float(np.ptp(z)), 1e-12)
-    node_label = np.searchsorted(z_mid, z - tol, side="left")
-    on_plane = np.any(np.abs(z[:, None] - z_mid[None, :]) <= tol, axis=1)
-    labels = np.full(structure.n_dof, -2, dtype=np.int64)
-    for c in range(len(COMPONENTS)):
-        col = structure.node_dofs[:, c]
-        has = col >= 0
-        labels[col[has]] = np.where(on_plane[has], -1, node_label[has])
-    if np.any(labels == -2):
-        raise ConfigError("structure.node_dofs", "some DOF belong to no node")
-    labels[keep] = -1
-    pattern = (abs(structure.stiffness) + abs(structure.mass)).tocoo()
-    li, lj = labels[pattern.row], labels[pattern.col]
-    cross = (li >= 0) & (lj >= 0) & (li < lj)
-    labels[pattern.row[cross]] = -1
-    return np.flatnonzero(labels == -1), labels
-
-
-def _bearing_indices(structure: Structure) -> list[int]:
-    return sorted({int(name[7:].split(".")[0]) for name in bearing_points(structure)})
-
-
-def level_one(
-    structure: Structure, loads: np.ndarray, keep: np.ndarray, n_vectors: int
-) -> LevelOne:
-    """Build the level-1 reduction (eq. 2–6): constraint modes + Ritz vectors per substructure."""
-    retained, labels = split_at_bearings(structure, keep)
-    K, M = sp.csr_matrix(structure.stiffness), sp.csr_matrix(structure.mass)
-    pattern = sp.csr_matrix(abs(K) + abs(M))
-    subs, next_col = [], retained.size
-    for label in range(int(labels.max()) + 1):
-        interior = np.flatnonzero(labels == label)
-        if interior.size == 0:
-            continue
-        touched = np.zeros(structure.n_dof, dtype=bool)
-        touched[pattern[interior].indices] = True
-        adjacent = np.flatnonzero(touched[retained])  # positions in ₁U_r, ascending
-        what = f"substructure {label} stiffness with its interface fixed"
-        solve = factorize(submatrix(K, interior, interior), what=what)
-        T = -np.asarray(solve(submatrix(K, interior, retained[adjacent]).toarray()))
-        T = T.reshape(interior.size, adjacent.size)
-        X = _substructure_ritz(submatrix(M, interior, interior), solve, loads[interior],
-                               n_vectors, f"substructure {label}")
-        cols = np.arange(next_col, next_col + X.shape[1])
-        next_col += X.shape[1]
-        subs.append(Substructure(interior, adjacent, X, T, cols))
-    return LevelOne(retained=retained, substructures=tuple(subs))
-
-
-def _substructure_ritz(M, solve, F: np.ndarray, n: int, what: str, *, later=(),
-                       krylov: bool = True) -> np.ndarray:
-    F = _nonzero_columns(F)
-    if F.shape[1] > n:
-        raise ConfigError(
-            "n_vectors", f"{what} carries {F.shape[1]} load vectors, more than n_vectors = {n}"
-        )
-    if F.shape[1] == 0:
-        return np.zeros((F.shape[0], 0))
-    if krylov:
-        X = block_ritz(M, solve, F, n, dependent_loads="deflate", later=later)
-    else:  # the static block only
-        X = _orthonormalize_block(M, np.asarray(solve(F)), np.zeros((F.shape[0], 0)))
-    check_gram(X.T @ np.asarray(M @ X), orthonormal=slice(None), what=f"{what} Ritz vectors")
-    return X
-
-
-def _nonzero_columns(F: np.ndarray) -> np.ndarray:
-    return F[:, _nonzero_mask(F)]
-
-
-def _nonzero_mask(F: np.ndarray) -> np.ndarray:
-    size = np.max(np.abs(F), axis=0) if F.size else np.zeros(F.shape[1])
-    top = float(size.max()) if size.size else 0.0
-    return size > ZERO_LOAD * top if top > 0 else np.zeros(F.shape[1], dtype=bool)
+__all__ = ["PLANE_TOL", "ZERO_LOAD", "LevelOne", "Substructure", "level_one",
+           "one_level_ritz", "split_at_bearings", "two_level_ritz"]
 
 
 def two_level_ritz(
@@ -279,40 +120,48 @@ def two_level_ritz(
     keep = np.concatenate(list(point_dofs(structure, points).values()))
     sigmas = _shift_eigenvalues(shifts)
     S = None if supports is None else _support_block(supports, keep, structure.n_dof)
-    F = loads
-    if interface_inertia:
-        F = np.column_stack([_inertia_loads(structure), loads])
+    F = np.column_stack([_inertia_loads(structure), loads]) if interface_inertia else loads
     one = level_one(structure, F, keep, int(n1))
-    M1, K1 = one.project(structure.mass), one.project_stiffness(structure.stiffness)
-    pos2 = np.searchsorted(one.retained, keep)  # ₂U_r inside ₁u (₁U_r is sorted, first)
-    inner = complement(pos2, one.size)
-    Kii, Mii = K1[np.ix_(inner, inner)], M1[np.ix_(inner, inner)]
-    solve2 = factorize(Kii, what="level-2 internal stiffness")
-    T2c = -np.asarray(solve2(K1[np.ix_(inner, pos2)])).reshape(inner.size, pos2.size)
-    if S is None:
-        later = [factorize_indefinite(Kii - s * Mii, what=f"level-2 K - σM (σ = {s:.4g})")
-                 for s in sigmas]
-        X2 = _substructure_ritz(Mii, solve2, one.project_load(F)[inner], int(n2), "level 2",
-                                later=later)
-    else:
-        K1s = K1.copy()
-        K1s[np.ix_(pos2, pos2)] += S
-        X2 = _supported_ritz(M1, K1s, pos2, inner, solve2, T2c, one.project_load(loads),
-                             int(n2), sigmas)
-    T2 = np.zeros((one.size, pos2.size + X2.shape[1]))
-    T2[pos2, np.arange(pos2.size)] = 1.0
-    T2[inner, : pos2.size] = T2c
-    T2[inner, pos2.size:] = X2
+    T2 = _level_two(structure, one, keep, F, loads, int(n2), S, sigmas)
     info = {
         "level1_size": one.size,
         "level1_retained": int(one.retained.size),
         "level1_vectors": [int(s.X.shape[1]) for s in one.substructures],
-        "level2_vectors": int(X2.shape[1]),
+        "level2_vectors": int(T2.shape[1] - keep.size),
         "n_substructures": len(one.substructures),
         "level2_supports": S is not None,
         "level2_shifts_hz": [float(f) for f in shifts],
     }
     return one.expand(T2), keep, info
+
+
+def _level_two(structure: Structure, one: LevelOne, keep: np.ndarray, F: np.ndarray,
+               loads: np.ndarray, n2: int, S: np.ndarray | None,
+               sigmas: list[float]) -> np.ndarray:
+    """``T₂`` (eq. 9–10, ``₁u x (r + n)``): the constraint modes of ``₂U_r = keep`` inside
+    ``₁u``, then the level-2 Ritz vectors of ``₂U_i`` (from the level-1 loads ``F``; on the
+    supports ``S`` from ``loads``, :func:`_supported_ritz`, when ``S`` is given)."""
+    M1, K1 = one.project(structure.mass), one.project_stiffness(structure.stiffness)
+    pos2 = np.searchsorted(one.retained, keep)  # ₂U_r inside ₁u (₁U_r is sorted, first)
+    inner = complement(pos2, one.size)
+    Kii, Mii = K1[np.ix_(inner, inner)], M1[np.ix_(inner, inner)]
+    solve2 = factorize(Kii, what="level-2 internal stiffness")
+    T2c = condense(solve2, K1[np.ix_(inner, pos2)])
+    if S is None:
+        later = [factorize_indefinite(Kii - s * Mii, what=f"level-2 K - σM (σ = {s:.4g})")
+                 for s in sigmas]
+        X2 = restrained_ritz(Mii, solve2, one.project_load(F)[inner], n2, "level 2",
+                             later=later)
+    else:
+        K1s = K1.copy()
+        K1s[np.ix_(pos2, pos2)] += S
+        X2 = _supported_ritz(M1, K1s, pos2, inner, solve2, T2c, one.project_load(loads), n2,
+                             sigmas)
+    T2 = np.zeros((one.size, pos2.size + X2.shape[1]))
+    T2[pos2, np.arange(pos2.size)] = 1.0
+    T2[inner, : pos2.size] = T2c
+    T2[inner, pos2.size:] = X2
+    return T2
 
 
 def _shift_eigenvalues(shifts: Sequence[float]) -> list[float]:
@@ -356,18 +205,18 @@ def _supported_ritz(M1, K1s, pos2, inner, solve2, T2c, F1, n2: int, sigmas) -> n
     ``K_ii⁻¹ (M Y_prev)_i``), so that ``span{T₂ columns, X} = span{T₂, supported Ritz}``.
     """
     Mii = M1[np.ix_(inner, inner)]
-    X = _substructure_ritz(Mii, solve2, F1[inner], n2, "level 2", krylov=False)
+    X = restrained_ritz(Mii, solve2, F1[inner], n2, "level 2", krylov=False)
     static, _ = shifted_solver(M1, K1s, None)
     later = [factorize_indefinite(K1s - s * M1, what=f"supported K - σM (σ = {s:.4g})")
              for s in sigmas] or [static]
-    F1 = F1[:, _nonzero_mask(F1[inner])]  # loads on retained DOF only: exact via T₂ statics
-    blocks = [_orthonormalize_block(M1, np.asarray(static(F1)), np.zeros((M1.shape[0], 0)))]
-    while X.shape[1] < n2 and sum(b.shape[1] for b in blocks) < M1.shape[0]:
-        step = later[(len(blocks) - 1) % len(later)]
-        Y = _orthonormalize_block(M1, np.asarray(step(M1 @ blocks[-1])), np.hstack(blocks))
-        if Y.shape[1] == 0:
+    F1 = F1[:, nonzero_mask(F1[inner])]  # loads on retained DOF only: exact via T₂ statics
+    blocks = krylov_blocks(M1, static, F1, later)  # Table 1 on the supported model
+    spanned = next(blocks).shape[1]  # its static block: in span{T₂, X} already
+    while X.shape[1] < n2 and spanned < M1.shape[0]:
+        Y = next(blocks, None)
+        if Y is None:
             break  # invariant subspace of the supported model
-        blocks.append(Y)
+        spanned += Y.shape[1]
         P = _orthonormalize_block(Mii, Y[inner] - T2c @ Y[pos2], X)
         X = np.hstack([X, P[:, : n2 - X.shape[1]]])
     check_gram(X.T @ (Mii @ X), orthonormal=slice(None), what="level-2 support-aware vectors")
@@ -402,11 +251,9 @@ def one_level_ritz(
     inner = complement(keep, structure.n_dof)
     K = sp.csr_matrix(structure.stiffness)
     solve = factorize(submatrix(K, inner, inner), what="stiffness with the bearing points fixed")
-    T = np.zeros((structure.n_dof, keep.size))
-    T[keep, np.arange(keep.size)] = 1.0
-    T[inner] = -np.asarray(solve(submatrix(K, inner, keep).toarray())).reshape(inner.size, -1)
-    X = _substructure_ritz(submatrix(structure.mass, inner, inner), solve, F[inner],
-                           int(n_vectors), "structure")
+    T = constraint_modes(K, keep, solve=solve)
+    X = restrained_ritz(submatrix(structure.mass, inner, inner), solve, F[inner],
+                        int(n_vectors), "structure")
     Phi = np.zeros((structure.n_dof, X.shape[1]))
     Phi[inner] = X
     return np.hstack([T, Phi]), keep, {"level2_vectors": int(X.shape[1])}

@@ -106,8 +106,10 @@ def _solve(K: sp.csr_matrix, M: sp.csr_matrix, n: int,
     return values[order], vectors[:, order]
 
 
-def _energy_fractions(shapes: np.ndarray, M: sp.csr_matrix, node_dofs: np.ndarray) -> np.ndarray:
-    kinetic = shapes * (M @ shapes)
+def _energy_fractions(shapes: np.ndarray, M_shapes: np.ndarray,
+                      node_dofs: np.ndarray) -> np.ndarray:
+    """Kinetic-energy fractions per family of :data:`FAMILIES`, ``M_shapes = M @ shapes``."""
+    kinetic = shapes * M_shapes
     out = np.zeros((shapes.shape[1], len(FAMILIES)))
     for col, comps in enumerate(FAMILIES.values()):
         dofs = node_dofs[:, [COMPONENTS.index(c) for c in comps]].ravel()
@@ -185,36 +187,54 @@ def modal_structure(structure: Structure, n: int = 20, *,
     SolverError
         If the shifted matrix is singular or Lanczos does not converge.
     """
-    K = sp.csr_matrix(structure.stiffness)
-    M = sp.csr_matrix(structure.mass)
-    if added_stiffness is not None:
-        if added_stiffness.shape != K.shape:
-            raise ConfigError("added_stiffness", f"must be {K.shape}, got {added_stiffness.shape}")
-        K = sp.csr_matrix(K + added_stiffness)
-    fixed = np.unique(np.asarray([] if fixed_dofs is None else fixed_dofs, dtype=np.int64))
-    if fixed.size and (fixed.min() < 0 or fixed.max() >= K.shape[0]):
-        raise ConfigError("fixed_dofs", f"must be in [0, {K.shape[0]}), got {fixed.tolist()}")
-    free = np.setdiff1d(np.arange(K.shape[0]), fixed)
-    if not 1 <= n < free.size:
-        raise ConfigError("n", f"must be >= 1 and < {free.size} (free DOF), got {n}")
+    K, M = _matrices(structure, added_stiffness)
+    free = _free_dofs(fixed_dofs, K.shape[0], n)
     Kf, Mf = K[free][:, free], M[free][:, free]
     values, vectors = _solve(Kf, Mf, n, -(2.0 * np.pi * shift_hz) ** 2)
     omega = np.sqrt(np.clip(values, 0.0, None))
     shapes = np.zeros((K.shape[0], n))
     shapes[free] = _normalise(vectors, Mf)
     shapes = _normalise(_align_repeated(shapes, omega, M, structure.node_dofs), M)
-    diag_k, diag_m = Kf.diagonal(), Mf.diagonal()
-    ok = (diag_m > 0) & (diag_k > 0)
-    reference = np.sqrt(np.median(diag_k[ok] / diag_m[ok])) if ok.any() else 1.0
-    rigid = omega < rigid_tol * reference
-    fractions = _energy_fractions(shapes, M, structure.node_dofs)
+    rigid = omega < rigid_tol * _reference_omega(Kf, Mf)
+    M_shapes = M @ shapes
+    fractions = _energy_fractions(shapes, M_shapes, structure.node_dofs)
     names = tuple(FAMILIES)
     types = tuple("rigid" if r else names[int(np.argmax(f))] for r, f in zip(rigid, fractions,
                                                                              strict=True))
-    gram = shapes.T @ (M @ shapes)
+    gram = shapes.T @ M_shapes
     return ModalResult(frequencies_hz=omega / (2.0 * np.pi), shapes=shapes, mode_types=types,
                        rigid=rigid, energy_fractions=fractions, supports=supports,
                        orthonormality_error=float(np.abs(gram - np.eye(n)).max()))
+
+
+def _matrices(structure: Structure,
+              added_stiffness: sp.spmatrix | None) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """``(K + added_stiffness, M)`` as CSR; ConfigError for a wrongly sized addition."""
+    K = sp.csr_matrix(structure.stiffness)
+    M = sp.csr_matrix(structure.mass)
+    if added_stiffness is not None:
+        if added_stiffness.shape != K.shape:
+            raise ConfigError("added_stiffness", f"must be {K.shape}, got {added_stiffness.shape}")
+        K = sp.csr_matrix(K + added_stiffness)
+    return K, M
+
+
+def _free_dofs(fixed_dofs: Sequence[int] | None, n_dof: int, n: int) -> np.ndarray:
+    """The DOF not in ``fixed_dofs``; ConfigError for a bad index or an impossible ``n``."""
+    fixed = np.unique(np.asarray([] if fixed_dofs is None else fixed_dofs, dtype=np.int64))
+    if fixed.size and (fixed.min() < 0 or fixed.max() >= n_dof):
+        raise ConfigError("fixed_dofs", f"must be in [0, {n_dof}), got {fixed.tolist()}")
+    free = np.setdiff1d(np.arange(n_dof), fixed)
+    if not 1 <= n < free.size:
+        raise ConfigError("n", f"must be >= 1 and < {free.size} (free DOF), got {n}")
+    return free
+
+
+def _reference_omega(K: sp.csr_matrix, M: sp.csr_matrix) -> float:
+    """``sqrt(median(diag K / diag M))`` over the DOF with both [rad/s] (1 if none)."""
+    diag_k, diag_m = K.diagonal(), M.diagonal()
+    ok = (diag_m > 0) & (diag_k > 0)
+    return np.sqrt(np.median(diag_k[ok] / diag_m[ok])) if ok.any() else 1.0
 
 
 def _series(*stiffnesses: float | None) -> float:
