@@ -176,29 +176,19 @@ def condensed_matrices(structure: Structure, masters: np.ndarray,
     """Guyan-condensed ``(M_c, K_c)`` on ``masters`` with ``fixed`` held (dense).
 
     ``K_c = K_mm - K_ms K_ss⁻¹ K_sm`` and ``M_c = Tᵀ M T`` with ``T = [I; -K_ss⁻¹ K_sm]``
-    (Guyan 1965), as in :func:`crankdyn.torsion.condense.condense_torsion`, which cannot be
-    used directly here: a real crankshaft's ``K_c`` has small couplings beyond the
-    neighbours of either sign, and a negative spring is refused by TorsionalModel.
+    (Guyan 1965; :func:`crankdyn.reduction.guyan.constraint_modes`), as in
+    :func:`crankdyn.torsion.condense.condense_torsion`, which cannot be used directly here:
+    a real crankshaft's ``K_c`` has small couplings beyond the neighbours of either sign,
+    and a negative spring is refused by TorsionalModel.
     """
-    import scipy.sparse as sp
-    from scipy.sparse.linalg import splu
+    from crankdyn.reduction.base import complement, submatrix
+    from crankdyn.reduction.guyan import constraint_modes
 
-    from crankdyn.errors import SolverError
-
-    K, M = sp.csc_matrix(structure.stiffness), sp.csc_matrix(structure.mass)
-    drop = set(masters.tolist()) | set(fixed.tolist())
-    slaves = np.array([d for d in range(structure.n_dof) if d not in drop], dtype=int)
-    try:
-        lu = splu(K[slaves][:, slaves].tocsc())
-    except RuntimeError as exc:
-        raise SolverError(f"torsion condensation: slave stiffness singular ({exc})") from None
-    G = -lu.solve(K[slaves][:, masters].toarray())
-    if not np.all(np.isfinite(G)):
-        raise SolverError("torsion condensation: slave stiffness singular")
-    T = np.vstack([np.eye(masters.size), G])
-    order = np.concatenate([masters, slaves])
-    Kc = T.T @ (K[order][:, order] @ T)
-    Mc = T.T @ (M[order][:, order] @ T)
+    keep = complement(np.asarray(fixed, dtype=int), structure.n_dof)   # the held DOF go
+    local = np.searchsorted(keep, masters)
+    K, M = (submatrix(A, keep, keep) for A in (structure.stiffness, structure.mass))
+    T = constraint_modes(K, local, what="torsion condensation: slave stiffness K_ss")
+    Kc, Mc = T.T @ (K @ T), T.T @ (M @ T)
     return 0.5 * (Mc + Mc.T), 0.5 * (Kc + Kc.T)
 
 
