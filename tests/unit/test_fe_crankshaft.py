@@ -46,36 +46,31 @@ def _rigid_mass(structure):
     return modes.T @ structure.mass @ modes
 
 
-@pytest.fixture(scope="module")
-def v6():
-    return cd.load(EXAMPLES / "v6_engine.toml")
-
-
-def test_node_sets_of_the_v6_example(v6):
-    structure = build_crankshaft(v6)
-    for i, journal in enumerate(v6.crankshaft.journals, start=1):
-        land = v6.bearing_length(i - 1)
+def test_node_sets_of_the_v6_example(v6_model):
+    structure = build_crankshaft(v6_model)
+    for i, journal in enumerate(v6_model.crankshaft.journals, start=1):
+        land = v6_model.bearing_length(i - 1)
         for name, z in (("left", -land / 2), ("middle", 0.0), ("right", land / 2)):
             point = structure.coords[structure.node(f"bearing{i}.{name}")]
             assert_allclose(point, [0.0, 0.0, journal.position + z], atol=1e-12)
-    radius = v6.engine.crank_radius
-    for j, throw in enumerate(v6.crankshaft.throws, start=1):
+    radius = v6_model.engine.crank_radius
+    for j, throw in enumerate(v6_model.crankshaft.throws, start=1):
         point = structure.coords[structure.node(f"pin{j}")]
         assert_allclose(point[:2], radius * pin_direction(throw.angle), atol=1e-12)
     for name in ("pulley", "flywheel", "probe.pulley_hub"):
         structure.node(name)
-    start, end = v6.crankshaft.z_range
+    start, end = v6_model.crankshaft.z_range
     assert_allclose(structure.coords[structure.node("pulley"), 2], start, atol=1e-12)
     assert_allclose(structure.coords[structure.node("flywheel"), 2], end, atol=1e-12)
     assert_allclose(structure.coords[structure.node("probe.pulley_hub"), 2], -0.070, atol=1e-12)
 
 
-def test_total_mass_is_the_sum_of_the_parts(v6):
-    structure = build_crankshaft(v6)
+def test_total_mass_is_the_sum_of_the_parts(v6_model):
+    structure = build_crankshaft(v6_model)
     parts = structure.meta["parts"]
     # the massless stubs carry 1e-12 of the steel density: rtol 1e-9
     assert_allclose(_rigid_mass(structure)[0, 0], sum(parts.values()), rtol=1e-9)
-    cs = v6.crankshaft
+    cs = v6_model.crankshaft
     manual = (cs.nose.pulley.mass + cs.flange.flywheel.mass
               + sum(c.mass for t in cs.throws for c in t.counterweights))
     assert manual < sum(parts.values()) < manual + 40.0  # steel parts of a V6 crank: < 40 kg
@@ -160,13 +155,13 @@ def test_tuned_absorber_adds_one_torsional_dof():
     assert_allclose(structure.stiffness[-1, -1], k, rtol=1e-14)
 
 
-def test_builders_do_not_modify_inputs(v6):
-    before = v6.model_dump()
+def test_builders_do_not_modify_inputs(v6_model):
+    before = v6_model.model_dump()
     geom = _geometry((0.0, 90.0))
     geom_before = dataclasses.asdict(geom)
-    build_crankshaft(v6)
+    build_crankshaft(v6_model)
     structure_from_geometry(geom)
-    assert v6.model_dump() == before
+    assert v6_model.model_dump() == before
     assert dataclasses.asdict(geom) == geom_before
     model, _ = build_beam_model(geom)
     with pytest.raises(ValueError, match="read-only"):
@@ -177,9 +172,9 @@ def test_builders_do_not_modify_inputs(v6):
     assert_allclose(shaft.coords, coords, rtol=0, atol=0)
 
 
-def test_bad_crankshaft_input(v6):
+def test_bad_crankshaft_input(v6_model):
     # model_copy skips validation: an "imported" crank without its files is caught by the builder
-    imported = v6.model_copy(update={"crankshaft": v6.crankshaft.model_copy(
+    imported = v6_model.model_copy(update={"crankshaft": v6_model.crankshaft.model_copy(
         update={"model": "imported"})})
     with pytest.raises(ConfigError, match=r"crankshaft\.imported: required"):
         build_crankshaft(imported)
@@ -191,9 +186,9 @@ def test_bad_crankshaft_input(v6):
         _geometry((0.0,), bearing_lengths=(0.03, 0.02))
 
 
-def test_crankshaft_carries_rayleigh_damping_of_the_model(v6):
-    structure = build_crankshaft(v6)
-    a, b = beam.rayleigh_coefficients(v6.damping.frequencies, v6.damping.ratios)
+def test_crankshaft_carries_rayleigh_damping_of_the_model(v6_model):
+    structure = build_crankshaft(v6_model)
+    a, b = beam.rayleigh_coefficients(v6_model.damping.frequencies, v6_model.damping.ratios)
     expected = a * structure.stiffness + b * structure.mass
     assert_allclose((structure.damping - expected).toarray(), 0.0,
                     atol=1e-14 * abs(expected).max())

@@ -1,7 +1,5 @@
 """Modal analysis and beam helpers: bad input, immutability, output files."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -15,7 +13,6 @@ from crankdyn.fe.structure import Structure
 from crankdyn.post.modes_report import write_modes_outputs
 from crankdyn.system.modal import modal_structure
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 STEEL = beam.Material(E=2.1e11, G=8.1e10, rho=7850.0)
 
 
@@ -72,8 +69,8 @@ def test_singular_shifted_matrix_raises_solver_error(shaft_structure):
         modal_structure(broken, 10)
 
 
-def test_model_modal_bad_supports():
-    model = cd.load(EXAMPLES / "v6_engine.toml")
+def test_model_modal_bad_supports(v6_model):
+    model = v6_model
     with pytest.raises(ConfigError, match="supports"):
         cd.modal(model, 6, supports="pinned")
 
@@ -110,9 +107,8 @@ def test_section_properties_and_cowper_coefficients():
     assert_allclose(sec.J, np.pi / 32 * (0.1**4 - 0.06**4), rtol=1e-14)
 
 
-def test_write_modes_outputs_round_trip(tmp_path):
-    model = cd.load(EXAMPLES / "v6_engine.toml")
-    structure = cd.fe.crankshaft.build_crankshaft(model)
+def test_write_modes_outputs_round_trip(tmp_path, v6_model, v6_structure):
+    model, structure = v6_model, v6_structure
     result = cd.modal(model, 10)
     rows = write_modes_outputs(result, structure, tmp_path / "out")
     assert [r.mode for r in rows] == list(range(1, 11))

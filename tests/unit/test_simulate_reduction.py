@@ -3,16 +3,13 @@
 import numpy as np
 import pytest
 
-import crankdyn as cd
 from crankdyn.errors import ConfigError
-from crankdyn.fe.crankshaft import build_crankshaft
 from crankdyn.system.simulate import reduce_for_model
 
 
 @pytest.fixture(scope="module")
-def v6():
-    model = cd.load("examples/v6_engine.toml")
-    return model, build_crankshaft(model)
+def v6(v6_model, v6_structure):
+    return v6_model, v6_structure
 
 
 def _with(model, **reduction):

@@ -2,64 +2,55 @@
 
 import itertools
 import pickle
-from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
 from numpy.testing import assert_allclose
 
-import crankdyn as cd
 from crankdyn.errors import ConfigError
 from crankdyn.sweep import Case, combine, run_case, vary
 from crankdyn.sweep.combine import coordinate_name
 from crankdyn.sweep.paths import parse_path, units_of
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
-
-@pytest.fixture(scope="module")
-def v6():
-    return cd.load(EXAMPLES / "v6_engine.toml")
-
-
-def test_product_order_and_values(v6):
+def test_product_order_and_values(v6_model):
     stiff = [1.0e8, 2.0e8, 4.0e8]
     clear = [2.5e-5, 4.0e-5]
-    cases = vary(v6, {"block.vertical_stiffness": stiff, "bearings[1].clearance": clear})
+    cases = vary(v6_model, {"block.vertical_stiffness": stiff, "bearings[1].clearance": clear})
     assert len(cases) == 6
     expected = list(itertools.product(stiff, clear))  # last key varies fastest
     for i, (case, (k, c)) in enumerate(zip(cases, expected, strict=True)):
         assert case.index == i and case.name == f"case{i}"
         assert case.model.block.vertical_stiffness == k
         assert case.model.bearings[1].clearance == c
-        assert case.model.bearings[0].clearance == v6.bearings[0].clearance
+        assert case.model.bearings[0].clearance == v6_model.bearings[0].clearance
         assert case.values == {"block.vertical_stiffness": k, "bearings[1].clearance": c}
     assert "block.vertical_stiffness=2e+08" in cases[2].label
 
 
-def test_zip_pairs_lists(v6):
-    cases = vary(v6, {"block.vertical_stiffness": [1e8, 2e8], "block.horizontal_stiffness":
-                      [3e8, 4e8]}, zip=True)
+def test_zip_pairs_lists(v6_model):
+    cases = vary(v6_model, {"block.vertical_stiffness": [1e8, 2e8], "block.horizontal_stiffness":
+                            [3e8, 4e8]}, zip=True)
     assert [(c.model.block.vertical_stiffness, c.model.block.horizontal_stiffness)
             for c in cases] == [(1e8, 3e8), (2e8, 4e8)]
     with pytest.raises(ConfigError, match=r"^sweep: zip=True needs lists of equal length"):
-        vary(v6, {"block.vertical_stiffness": [1e8, 2e8], "operating.speed": [400.0]}, zip=True)
+        vary(v6_model, {"block.vertical_stiffness": [1e8, 2e8], "operating.speed": [400.0]}, zip=True)
 
 
-def test_star_path_sets_every_element(v6):
-    (case,) = vary(v6, {"bearings[*].clearance": [3.0e-5]})
-    assert [b.clearance for b in case.model.bearings] == [3.0e-5] * len(v6.bearings)
-    (case,) = vary(v6, {"crankshaft.throws[*].counterweights[*].mass": [1.5]})
+def test_star_path_sets_every_element(v6_model):
+    (case,) = vary(v6_model, {"bearings[*].clearance": [3.0e-5]})
+    assert [b.clearance for b in case.model.bearings] == [3.0e-5] * len(v6_model.bearings)
+    (case,) = vary(v6_model, {"crankshaft.throws[*].counterweights[*].mass": [1.5]})
     masses = [cw.mass for t in case.model.crankshaft.throws for cw in t.counterweights]
     assert masses == [1.5] * 3
     assert case.parameters == {"crankshaft.throws[*].counterweights[*].mass": 1.5}
 
 
-def test_unit_strings_are_converted_once(v6):
-    cases = vary(v6, {"bearings[*].clearance": ["25 um", "0.04 mm"],
-                      "operating.speed": ["3000 rpm"], "block.vertical_stiffness":
-                      ["200000 N/mm"], "crankshaft.material.E": ["210 GPa"]})
+def test_unit_strings_are_converted_once(v6_model):
+    cases = vary(v6_model, {"bearings[*].clearance": ["25 um", "0.04 mm"],
+                            "operating.speed": ["3000 rpm"], "block.vertical_stiffness":
+                            ["200000 N/mm"], "crankshaft.material.E": ["210 GPa"]})
     # exact to 1e-15: the unit factors are decimal powers (units.py rounds to 15 digits)
     assert_allclose([c.model.bearings[3].clearance for c in cases], [2.5e-5, 4.0e-5],
                     rtol=1e-15)
@@ -88,38 +79,38 @@ def test_unit_strings_are_converted_once(v6):
     ({"crankshaft.journals[1].length": [0.2]},
      r"^sweep\.crankshaft\.journals\[1\]\.length\[0\]: crankshaft\.throws\[0\]\.pin_length"),
 ])
-def test_invalid_values_raise_config_error_with_path(v6, changes, pattern):
+def test_invalid_values_raise_config_error_with_path(v6_model, changes, pattern):
     with pytest.raises(ConfigError, match=pattern):
-        vary(v6, changes)
+        vary(v6_model, changes)
 
 
-def test_combination_failing_cross_check_names_the_case(v6):
+def test_combination_failing_cross_check_names_the_case(v6_model):
     # each value is valid alone; together the bearing is longer than the journal
     changes = {"bearings[0].length": [0.020, 0.024], "crankshaft.journals[0].length":
                [0.026, 0.022]}
     with pytest.raises(ConfigError, match=r"^sweep\[3\]: case3 .*bearings\[0\]\.length: must "
                        r"be <= journal length"):
-        vary(v6, changes)
+        vary(v6_model, changes)
 
 
-def test_base_model_is_not_modified(v6):
-    before = v6.model_dump()
-    cases = vary(v6, {"bearings[*].clearance": ["40 um"], "crankshaft.material.rho": [8000.0],
-                      "block.misboring": [[{"bearing": 2, "dy": 1e-5}]]})
-    assert v6.model_dump() == before
-    assert cases[0].model is not v6
+def test_base_model_is_not_modified(v6_model):
+    before = v6_model.model_dump()
+    cases = vary(v6_model, {"bearings[*].clearance": ["40 um"], "crankshaft.material.rho": [8000.0],
+                            "block.misboring": [[{"bearing": 2, "dy": 1e-5}]]})
+    assert v6_model.model_dump() == before
+    assert cases[0].model is not v6_model
     assert cases[0].model.block.misboring[0].dy == 1e-5
-    assert v6.block.misboring == ()
+    assert v6_model.block.misboring == ()
 
 
-def test_no_changes_gives_the_base_model(v6):
-    (case,) = vary(v6, {})
-    assert case.model is v6 and case.label == "case0 (base model)"
+def test_no_changes_gives_the_base_model(v6_model):
+    (case,) = vary(v6_model, {})
+    assert case.model is v6_model and case.label == "case0 (base model)"
 
 
-def test_models_and_cases_pickle(v6):
-    cases = vary(v6, {"bearings[*].clearance": ["30 um", "35 um"]})
-    for item in (v6, cases[1]):
+def test_models_and_cases_pickle(v6_model):
+    cases = vary(v6_model, {"bearings[*].clearance": ["30 um", "35 um"]})
+    for item in (v6_model, cases[1]):
         back = pickle.loads(pickle.dumps(item))
         assert back == item if not isinstance(item, Case) else back.model == item.model
     back = pickle.loads(pickle.dumps(cases[1]))
@@ -127,16 +118,16 @@ def test_models_and_cases_pickle(v6):
     assert back.model.bearings[2].clearance == 3.5e-5
 
 
-def test_case_is_frozen(v6):
-    (case,) = vary(v6, {"operating.speed": [400.0]})
+def test_case_is_frozen(v6_model):
+    (case,) = vary(v6_model, {"operating.speed": [400.0]})
     with pytest.raises(AttributeError):
         case.name = "other"
     with pytest.raises(ValueError, match="frozen"):
         case.model.operating.speed = 500.0
 
 
-def test_run_case_jobs_and_errors(v6):
-    (case,) = vary(v6, {"operating.speed": ["3000 rpm"]})
+def test_run_case_jobs_and_errors(v6_model):
+    (case,) = vary(v6_model, {"operating.speed": ["3000 rpm"]})
     ds = run_case(case, job="loads", step_deg=4.0)
     assert isinstance(ds, xr.Dataset)
     assert_allclose(ds.attrs["speed_rpm"], 3000.0, rtol=1e-12)  # the variant's speed was used
@@ -161,8 +152,8 @@ def test_paths_and_units():
     assert coordinate_name("bearings[2].clearance") == "bearings_2_clearance"
 
 
-def test_combine_stacks_datasets_with_coordinates(v6, tmp_path):
-    cases = vary(v6, {"operating.speed": ["2000 rpm", "4000 rpm"]})
+def test_combine_stacks_datasets_with_coordinates(v6_model, tmp_path):
+    cases = vary(v6_model, {"operating.speed": ["2000 rpm", "4000 rpm"]})
     results = [run_case(c, job="loads", step_deg=4.0) for c in cases]
     ds = combine(results, cases)
     assert ds.sizes["case"] == 2 and list(ds.case.values) == ["case0", "case1"]
@@ -200,10 +191,10 @@ def test_jobs_resolve_lazily():
         assert callable(_job_function(name))
 
 
-def test_combine_accepts_results_objects(v6):
+def test_combine_accepts_results_objects(v6_model):
     from crankdyn.post.results import Results
 
-    cases = vary(v6, {"bearings[*].clearance": ["25 um", "50 um"]})
+    cases = vary(v6_model, {"bearings[*].clearance": ["25 um", "50 um"]})
     angle = np.arange(0.0, 720.0, 90.0)
     results = []
     for scale, case in enumerate(cases, start=1):

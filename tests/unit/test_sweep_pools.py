@@ -4,17 +4,14 @@ carry the case label; physical and closed-form checks of a modal sweep."""
 import concurrent.futures as cf
 import multiprocessing
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import crankdyn as cd
 from crankdyn.errors import ConfigError, SolverError
 from crankdyn.sweep import combine, run_cases, vary
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 #: ``modal`` options: 8 modes on bearings; shift_hz = 100 keeps K - sigma M well conditioned
 #: (with the default 1 Hz shift the flexible free-free frequencies of this model carry
 #: relative errors up to ~1e-5 against a dense eigensolver; measured, see the sweep report).
@@ -22,15 +19,10 @@ ON_BEARINGS = {"n": 8, "supports": "bearings", "shift_hz": 100.0}
 
 
 @pytest.fixture(scope="module")
-def v6():
-    return cd.load(EXAMPLES / "v6_engine.toml")
-
-
-@pytest.fixture(scope="module")
-def block_cases(v6):
+def block_cases(v6_model):
     stiffness = ["100000 N/mm", "400000 N/mm"]  # seed 000 Fig. 10 value and four times it
-    return vary(v6, {"block.vertical_stiffness": stiffness,
-                     "block.horizontal_stiffness": stiffness}, zip=True)
+    return vary(v6_model, {"block.vertical_stiffness": stiffness,
+                           "block.horizontal_stiffness": stiffness}, zip=True)
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +72,7 @@ def test_stiffer_block_raises_first_bending_frequency(block_cases, serial_modes)
     assert vertical[1] > 1.05 * vertical[0]
 
 
-def test_density_factor_four_halves_free_free_frequencies(v6):
+def test_density_factor_four_halves_free_free_frequencies(v6_model):
     # every mass of the shaft scales by 4: the beam density and all lumped masses/inertias;
     # K is unchanged so omega = sqrt(k/m) halves exactly (K phi = w^2 M phi).
     changes = {
@@ -91,8 +83,8 @@ def test_density_factor_four_halves_free_free_frequencies(v6):
         "crankshaft.flange.flywheel.polar_inertia": [0.16, 4 * 0.16],
         "crankshaft.throws[*].counterweights[*].mass": [0.9, 4 * 0.9],
     }
-    base, heavy = vary(v6, changes, zip=True)
-    assert base.model == v6  # the first row reproduces the example
+    base, heavy = vary(v6_model, changes, zip=True)
+    assert base.model == v6_model  # the first row reproduces the example
     light_modes, heavy_modes = run_cases([base, heavy], job="modal", n=12, shift_hz=100.0)
     flexible = ~light_modes.rigid
     assert flexible.sum() == 6

@@ -40,10 +40,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import crankdyn as cd
 from crankdyn.errors import ConfigError
 from crankdyn.fe import crank_webs
-from crankdyn.fe.crank_geometry import geometry_from_model, part_masses, pin_direction
+from crankdyn.fe.crank_geometry import part_masses, pin_direction
 from crankdyn.fe.crank_webs import SplitJoint, segment_flexibility
 from crankdyn.fe.crankshaft import structure_from_geometry
 from crankdyn.fe.lumped import rigid_body_modes
@@ -54,11 +53,6 @@ pytestmark = pytest.mark.verification
 
 N = 10  # compared elastic modes
 STEEL = Material(E=2.1e11, G=8.1e10, rho=7850.0)
-
-
-@pytest.fixture(scope="module")
-def v6():
-    return geometry_from_model(cd.load("examples/v6_engine.toml"))
 
 
 def _split(geometry, split):
@@ -95,11 +89,11 @@ def test_series_segments_add_their_flexibilities():
     assert_allclose(parts, whole, rtol=1e-9, atol=1e-12 * np.abs(whole).max())
 
 
-def test_joint_entries_are_their_closed_forms(v6):
+def test_joint_entries_are_their_closed_forms(v6_geometry):
     # lens zone L (L_T for torsion) minus two half-pins of L/2 at eccentricity d/2:
     # F_N = L/(E A_lens) - L/(E A_pin) - (d/2)^2 L/(E I_pin), F_T = L_T/G (1/J_lens - 1/J_pin),
     # F_Mv = L/E (1/I_uu - 1/I_pin) (bending in the plane of the two half-pins)
-    geometry = _split(v6, 30.0)
+    geometry = _split(v6_geometry, 30.0)
     joint = _joints(structure_from_geometry(geometry))[0]
     throw = geometry.throws[0]
     d = 2 * throw.radius * math.sin(math.radians(15.0))
@@ -128,35 +122,35 @@ def test_joint_entries_are_their_closed_forms(v6):
     assert_allclose(J_lens, lens.torsion_constant * 10 / math.pi**2, rtol=1e-12)
 
 
-def test_vanishing_split_is_the_common_pin(v6):
+def test_vanishing_split_is_the_common_pin(v6_geometry):
     # the joint's flexibility goes to zero with the split: a split of 1e-3 deg gives the
     # common pin on the same nodes (2 + 2 half-pin elements = 4 pin elements);
     # measured 3.8e-6 (1e-4 deg: 1.3e-7; below ~1e-5 deg the stiff joint loses round-off)
     common = modal_structure(structure_from_geometry(
-        dataclasses.replace(v6, elements_per_pin=4)), N + 6).frequencies_hz[6:]
-    split = modal_structure(structure_from_geometry(_split(v6, 1e-3)), N + 6)
+        dataclasses.replace(v6_geometry, elements_per_pin=4)), N + 6).frequencies_hz[6:]
+    split = modal_structure(structure_from_geometry(_split(v6_geometry, 1e-3)), N + 6)
     assert_allclose(split.frequencies_hz[6:], common, rtol=2e-5)
 
 
-def test_split_pins_keep_the_mass_and_add_one_joint_per_throw(v6):
-    geometry = _split(v6, 30.0)
+def test_split_pins_keep_the_mass_and_add_one_joint_per_throw(v6_geometry):
+    geometry = _split(v6_geometry, 30.0)
     before = dataclasses.replace(geometry)
     split = structure_from_geometry(geometry)
     assert geometry == before  # the builder does not change its input
     assert [j.kind for j in _joints(split)] == ["split.1", "split.2", "split.3"]
-    assert not _joints(structure_from_geometry(v6))  # common pins: no joint, unchanged
+    assert not _joints(structure_from_geometry(v6_geometry))  # common pins: no joint, unchanged
     R = rigid_body_modes(split.coords, split.node_dofs, split.n_dof)
     # the half-pin beams carry the pin mass, the joint is massless; stubs carry 1e-12 rho
-    assert_allclose((R.T @ split.mass @ R)[0, 0], sum(part_masses(v6).values()), rtol=1e-9)
+    assert_allclose((R.T @ split.mass @ R)[0, 0], sum(part_masses(v6_geometry).values()), rtol=1e-9)
     assert np.abs(split.stiffness @ R).max() < 1e-9 * np.abs(split.stiffness).max()
 
 
-def test_half_pins_that_do_not_overlap_raise(v6):
+def test_half_pins_that_do_not_overlap_raise(v6_geometry):
     # offset 2 r sin(split / 2) >= D_p: r = 42 mm, D_p = 57 mm -> split > 85.5 deg
-    throws = (dataclasses.replace(v6.throws[0], split_angle=90.0), *v6.throws[1:])
+    throws = (dataclasses.replace(v6_geometry.throws[0], split_angle=90.0), *v6_geometry.throws[1:])
     with pytest.raises(ConfigError, match=r"throws\[0\]\.split_angle: the half-pins do not "
                                           r"overlap"):
-        structure_from_geometry(dataclasses.replace(v6, throws=throws))
+        structure_from_geometry(dataclasses.replace(v6_geometry, throws=throws))
 
 
 _SOLIDS = {}
@@ -192,18 +186,18 @@ def _paired(geometry, split):
 @pytest.mark.slow  # three default solid meshes (~36k DOF each) and their eigenpairs: ~70 s
 @pytest.mark.parametrize("split, tolerance, min_mac", [(30.0, 0.04, 0.9), (45.0, 0.04, 0.85),
                                                        (60.0, 0.08, 0.85)])
-def test_split_v6_beam_matches_the_solid(v6, split, tolerance, min_mac):
+def test_split_v6_beam_matches_the_solid(v6_geometry, split, tolerance, min_mac):
     # three-throw V6 (not used for calibration): seed 001's 4 % up to 45 deg, measured max
     # (rms) 2.49 (1.28) % at 30 deg, 2.89 (2.17) % at 45 deg (pin-section chord beam before:
     # 6.8 / 24 %); 60 deg (d / D_p = 0.74, beyond the 4 %): 7.32 (4.19) % (chord beam 90 %);
     # 15 deg (1.9 %) not run, to save time. MAC measured >= 0.91 / 0.87 / 0.88
-    f_solid, f_beam, mac, best = _paired(v6, split)
+    f_solid, f_beam, mac, best = _paired(v6_geometry, split)
     assert_allclose(f_beam, f_solid, rtol=tolerance)
     assert np.all(mac > min_mac) and np.unique(best).size == N
 
 
 @pytest.mark.slow
-def test_calibrated_zone_is_the_best_length(v6, monkeypatch):
+def test_calibrated_zone_is_the_best_length(v6_geometry, monkeypatch):
     # both zones 40 % shorter or longer are worse (cached solids). Measured worst max error
     # over 30 and 45 deg: 2.9 % (x1.0), 12.2 % (x0.6), 8.8 % (x1.4); each split alone too
     worst = {}
@@ -211,17 +205,17 @@ def test_calibrated_zone_is_the_best_length(v6, monkeypatch):
         monkeypatch.setattr(crank_webs, "SPLIT_ZONE", 0.25 * factor)
         monkeypatch.setattr(crank_webs, "SPLIT_ZONE_TORSION", 0.62 * factor)
         worst[factor] = max(np.abs(f_beam / f_solid - 1.0).max()
-                            for f_solid, f_beam, _, _ in (_paired(v6, s) for s in (30.0, 45.0)))
+                            for f_solid, f_beam, _, _ in (_paired(v6_geometry, s) for s in (30.0, 45.0)))
     assert worst[1.0] < 0.04
     assert worst[1.0] < 0.5 * min(worst[0.6], worst[1.4])
 
 
-def test_hollow_split_pin_joint_vanishes_and_stays_positive(v6):
+def test_hollow_split_pin_joint_vanishes_and_stays_positive(v6_geometry):
     # a bored pin (bore ratio 0.35): the lens takes the hollow circle's ratios, so the joint
     # is still positive definite and vanishes with the split (measured 3.8e-6 at 1e-3 deg)
-    bored = dataclasses.replace(v6, throws=tuple(dataclasses.replace(t, pin_bore=0.02)
-                                                 for t in v6.throws))
-    R = v6.throws[0].pin_diameter / 2
+    bored = dataclasses.replace(v6_geometry, throws=tuple(dataclasses.replace(t, pin_bore=0.02)
+                                                          for t in v6_geometry.throws))
+    R = v6_geometry.throws[0].pin_diameter / 2
     scale = np.diag(np.r_[np.ones(3), np.full(3, R)])
     for joint in _joints(structure_from_geometry(_split(bored, 30.0))):
         assert np.all(np.linalg.eigvalsh(scale @ joint.flexibility @ scale) > 0)

@@ -21,7 +21,6 @@ from numpy.testing import assert_allclose
 import crankdyn as cd
 from crankdyn.errors import ConfigError
 from crankdyn.fe import imported, nastran_dmig
-from crankdyn.fe.crankshaft import build_crankshaft
 from crankdyn.reduction import reduce_structure
 
 pytestmark = pytest.mark.verification
@@ -29,11 +28,6 @@ pytest.importorskip("pyNastran")
 
 #: Relative round-off of one DMIG term written by crankdyn (module docstring).
 EPS = 5e-10
-
-
-@pytest.fixture(scope="module")
-def beam():
-    return build_crankshaft(cd.load("examples/v6_engine.toml"))
 
 
 def flexible_modes(K, M, basis=None):
@@ -59,40 +53,40 @@ def guyan(structure):
     return red, T
 
 
-def test_beam_dmig_round_trip(beam, tmp_path):
-    paths = imported.export_structure(beam, tmp_path, dmig=True)
+def test_beam_dmig_round_trip(v6_structure, tmp_path):
+    paths = imported.export_structure(v6_structure, tmp_path, dmig=True)
     back = imported.load_dmig(paths["dmig"], paths["dmig"], paths["nodes"])
     # node-major beam DOF are already in the sorted (grid, component) order
-    np.testing.assert_array_equal(back.node_dofs, beam.node_dofs)
-    assert back.node_sets == beam.node_sets
-    for a, b in ((back.mass, beam.mass), (back.stiffness, beam.stiffness)):
+    np.testing.assert_array_equal(back.node_dofs, v6_structure.node_dofs)
+    assert back.node_sets == v6_structure.node_sets
+    for a, b in ((back.mass, v6_structure.mass), (back.stiffness, v6_structure.stiffness)):
         assert (a != 0).nnz == (b != 0).nnz
         error = abs(a - b).tocoo()
         assert np.all(error.data <= EPS * abs(b).tocsr()[error.row, error.col].A1)
     # full model: within the round-off bound (~1.2e-5; measured 4.7e-7)
-    f0, X = flexible_modes(beam.stiffness, beam.mass)
+    f0, X = flexible_modes(v6_structure.stiffness, v6_structure.mass)
     f1, _ = flexible_modes(back.stiffness, back.mass)
-    rtol = roundoff_rtol(beam.stiffness, beam.mass, X)
+    rtol = roundoff_rtol(v6_structure.stiffness, v6_structure.mass, X)
     assert 1e-7 < rtol < 1e-3
     assert_allclose(f1, f0, rtol=rtol)
     # Guyan-reduced (measured 5.0e-7)
-    red0, T = guyan(beam)
+    red0, T = guyan(v6_structure)
     red1, _ = guyan(back)
     g0, Q = flexible_modes(red0.stiffness, red0.mass)
     g1, _ = flexible_modes(red1.stiffness, red1.mass)
-    assert_allclose(g1, g0, rtol=roundoff_rtol(beam.stiffness, beam.mass, T @ Q))
+    assert_allclose(g1, g0, rtol=roundoff_rtol(v6_structure.stiffness, v6_structure.mass, T @ Q))
 
 
-def test_beam_dmig_ritz2_moves_within_its_own_error(beam, tmp_path):
+def test_beam_dmig_ritz2_moves_within_its_own_error(v6_structure, tmp_path):
     """The free-free two-level Ritz basis amplifies the 5e-10 round-off of the text (the
     perturbed K is no longer exactly singular; measured: reduced frequencies move up to 0.6 %
     at mode 18, the rigid-body eigenvalues from 1e-5 to 16 rad²/s²); the Rayleigh-Ritz
     frequencies then move by about the reduction's own error against the full model (0.03 %
     at mode 1 to 19 % at mode 16, 20 vectors per level)."""
-    paths = imported.export_structure(beam, tmp_path, dmig=True)
+    paths = imported.export_structure(v6_structure, tmp_path, dmig=True)
     back = imported.load_dmig(paths["dmig"], paths["dmig"], paths["nodes"])
-    full, _ = flexible_modes(beam.stiffness, beam.mass)
-    r0 = reduce_structure(beam, method="ritz2", n_vectors=20)
+    full, _ = flexible_modes(v6_structure.stiffness, v6_structure.mass)
+    r0 = reduce_structure(v6_structure, method="ritz2", n_vectors=20)
     r1 = reduce_structure(back, method="ritz2", n_vectors=20)
     f0, _ = flexible_modes(r0.stiffness, r0.mass)
     f1, _ = flexible_modes(r1.stiffness, r1.mass)
@@ -235,8 +229,8 @@ def test_missing_pynastran_names_the_extra(tmp_path, monkeypatch):
         imported.load_dmig(pch, pch, nodes)
 
 
-def test_export_does_not_modify_the_structure(beam, tmp_path):
-    before = (beam.stiffness.copy(), beam.mass.copy(), beam.node_dofs.copy())
-    imported.export_structure(beam, tmp_path, dmig=True)
-    assert abs(beam.stiffness - before[0]).max() == 0 and abs(beam.mass - before[1]).max() == 0
-    np.testing.assert_array_equal(beam.node_dofs, before[2])
+def test_export_does_not_modify_the_structure(v6_structure, tmp_path):
+    before = (v6_structure.stiffness.copy(), v6_structure.mass.copy(), v6_structure.node_dofs.copy())
+    imported.export_structure(v6_structure, tmp_path, dmig=True)
+    assert abs(v6_structure.stiffness - before[0]).max() == 0 and abs(v6_structure.mass - before[1]).max() == 0
+    np.testing.assert_array_equal(v6_structure.node_dofs, before[2])

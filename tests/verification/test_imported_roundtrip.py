@@ -17,12 +17,13 @@ from crankdyn.errors import ConfigError
 from crankdyn.fe import imported
 from crankdyn.fe.crankshaft import build_crankshaft
 from crankdyn.reduction import reduce_structure
+from crankdyn.reduction.loads import default_load_vectors
 
 pytestmark = pytest.mark.verification
 
 
-def frequencies(structure, method, n=20):
-    red = reduce_structure(structure, method=method, n_vectors=n)
+def frequencies(structure, method, n=20, load_vectors=None):
+    red = reduce_structure(structure, method=method, n_vectors=n, load_vectors=load_vectors)
     w2 = sla.eigh(red.stiffness, red.mass, eigvals_only=True)
     return np.sqrt(np.abs(w2[6:26])) / (2 * np.pi)  # flexible modes (free-free shaft)
 
@@ -42,7 +43,12 @@ def test_beam_round_trip_same_ritz2_frequencies(beam, tmp_path, op4):
         back = imported.load_matrix_market(paths["mass"], paths["stiffness"], paths["nodes"])
     assert back.n_dof == beam.n_dof and set(back.node_sets) == set(beam.node_sets)
     assert abs(back.stiffness - beam.stiffness).max() == 0.0
-    assert_allclose(frequencies(back, "ritz2"), frequencies(beam, "ritz2"), rtol=1e-10)
+    # The export carries matrices and nodes, not the beam model's offset point masses, so the
+    # re-imported model's default centrifugal Ritz direction is the plain M r, not the exact
+    # load of the offset masses (0.55 % apart in frequency): both reductions get the beam's.
+    loads = default_load_vectors(beam)
+    assert_allclose(frequencies(back, "ritz2", load_vectors=loads),
+                    frequencies(beam, "ritz2", load_vectors=loads), rtol=1e-10)
 
 
 @pytest.mark.slow  # ~10 s: mesh + two Guyan reductions of a 9.6k-DOF solid

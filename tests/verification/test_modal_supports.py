@@ -66,9 +66,8 @@ def test_example_cranks_free_and_on_bearings(name):
     assert first_bending(supported) > first_bending(free)
 
 
-def test_block_springs_distributed_one_sixth_two_thirds():
-    model = cd.load(EXAMPLES / "v6_engine.toml")
-    structure = cd.fe.crankshaft.build_crankshaft(model)
+def test_block_springs_distributed_one_sixth_two_thirds(v6_model, v6_structure):
+    model, structure = v6_model, v6_structure
     added, fixed = bearing_supports(model, structure)
     thrust = structure.dofs(structure.node(f"bearing{model.block.thrust_bearing}.middle"), ["uz"])
     assert_allclose(fixed, thrust, rtol=0, atol=0)  # only the thrust collar's axial DOF
@@ -81,14 +80,13 @@ def test_block_springs_distributed_one_sixth_two_thirds():
     assert_allclose(added[dof, dof], 2 / 3 * k / 2, rtol=1e-14)  # film and block in series
 
 
-def test_lanczos_matches_dense_eigensolution_of_the_v6():
+def test_lanczos_matches_dense_eigensolution_of_the_v6(v6_model, v6_structure):
     """Shift-invert Lanczos vs LAPACK's dense generalized eigh on the same K, M: both are
     exact to round-off, so 1e-8 relative bounds Lanczos's convergence tolerance (1e-12 on the
     eigenvalue) and the conditioning of K - sigma M."""
     import scipy.linalg as sla
 
-    model = cd.load(EXAMPLES / "v6_engine.toml")
-    structure = cd.fe.crankshaft.build_crankshaft(model)
+    model, structure = v6_model, v6_structure
     result = cd.modal(model, 14)
     dense = sla.eigh(structure.stiffness.toarray(), structure.mass.toarray(), eigvals_only=True)
     dense_hz = np.sqrt(np.abs(dense[:14])) / (2 * np.pi)

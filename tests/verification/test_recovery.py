@@ -254,14 +254,10 @@ def test_bad_input():
         section_stresses(bare, red, q, [{"name": "x", "z": 0.5}])
 
 
-def test_crankshaft_sections_journal_pin_and_web():
+def test_crankshaft_sections_journal_pin_and_web(v6_model, v6_structure):
     """On the V6 example beam crankshaft: a journal and a pin section are found; a section
     inside a web (no axial element) is refused with its key path."""
-    import crankdyn as cd
-    from crankdyn.fe.crankshaft import build_crankshaft
-
-    model = cd.load("examples/v6_engine.toml")
-    structure = build_crankshaft(model)
+    model, structure = v6_model, v6_structure
     red = reduce_structure(structure, method="none")
     j1, j2 = model.crankshaft.journals[:2]
     cuts = [{"name": "j1", "z": j1.position}, {"name": "pin1", "z": (j1.position + j2.position) / 2}]

@@ -70,7 +70,6 @@ from numpy.testing import assert_allclose
 import crankdyn as cd
 from crankdyn.config.load import model_from_dict
 from crankdyn.errors import ConfigError
-from crankdyn.fe.crankshaft import build_crankshaft
 from crankdyn.reduction import reduce_structure
 from crankdyn.reduction.loads import crankpin_loads, pin_points, point_springs
 
@@ -80,8 +79,8 @@ BLOCK_STIFFNESS = 1.0e8  # N/m, examples/v6_engine.toml [block]
 
 
 @pytest.fixture(scope="module")
-def v6():
-    structure = build_crankshaft(cd.load("examples/v6_engine.toml"))
+def v6(v6_structure):
+    structure = v6_structure
     springs = []
     for i in range(1, 5):
         node = structure.node(f"bearing{i}.middle")

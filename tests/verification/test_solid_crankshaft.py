@@ -10,9 +10,8 @@ import scipy.linalg as sla
 import scipy.sparse.linalg as spla
 from numpy.testing import assert_allclose
 
-import crankdyn as cd
 from crankdyn.errors import ConfigError
-from crankdyn.fe.crank_geometry import geometry_from_model, part_masses
+from crankdyn.fe.crank_geometry import part_masses
 from crankdyn.reduction.loads import rigid_body_modes
 from crankdyn.reduction.substructuring import split_at_bearings
 
@@ -23,15 +22,10 @@ pytest.importorskip("skfem")
 from crankdyn.fe import solid  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def geometry():
-    return geometry_from_model(cd.load("examples/v6_engine.toml"))
-
-
 @pytest.fixture(scope="module", params=["rbe2", "rbe3"])
-def coarse(request, geometry):
+def coarse(request, v6_geometry):
     # coarse mesh to keep the test fast: 5 edges around a circle, 40 mm elements
-    return solid.build_solid(geometry, mesh_size=0.04, elements_per_circle=5, tie=request.param)
+    return solid.build_solid(v6_geometry, mesh_size=0.04, elements_per_circle=5, tie=request.param)
 
 
 def test_p2_cantilever_matches_timoshenko():
@@ -55,13 +49,13 @@ def test_p2_cantilever_matches_timoshenko():
     assert_allclose(M.sum() / 3, 7850.0 * L * b * h, rtol=1e-12)  # consistent mass: exact
 
 
-def test_solid_mass_matches_geometry(geometry, coarse):
+def test_solid_mass_matches_geometry(v6_geometry, coarse):
     R = rigid_body_modes(coarse)
     MR = R.T @ (coarse.mass @ R)
     # part_masses: exact volumes. A cylinder faceted with n edges keeps sin(2π/n)/(2π/n) of
     # its cross-section (n = 5: 76 %) at the coarsest places; curvature sizing refines in
     # between. Measured −2.9 % here; the default mesh (12 edges) is within 1.1 %.
-    assert_allclose(MR[0, 0], sum(part_masses(geometry).values()), rtol=0.06)
+    assert_allclose(MR[0, 0], sum(part_masses(v6_geometry).values()), rtol=0.06)
     assert_allclose(MR[0, 0], MR[1, 1], rtol=1e-12)
 
 
@@ -101,26 +95,26 @@ def test_solid_point_sets_and_conforming_cuts(coarse):
     assert np.all(np.min(np.abs(z[:, None] - np.array(z_mid)[None, :]), axis=1) < 1e-9)
 
 
-def test_v6_default_mesh_reaches_25k_dof(geometry):
-    structure = solid.build_solid(geometry)
+def test_v6_default_mesh_reaches_25k_dof(v6_geometry):
+    structure = solid.build_solid(v6_geometry)
     assert structure.n_dof >= 25_000  # issue 3: CRANKSYM's V6 had 26,886 DOF
     assert structure.meta["model"] == "solid"
 
 
-def test_linear_tetrahedra_option_is_consistent(geometry):
-    p1 = solid.build_solid(geometry, mesh_size=0.04, elements_per_circle=6, order=1)
+def test_linear_tetrahedra_option_is_consistent(v6_geometry):
+    p1 = solid.build_solid(v6_geometry, mesh_size=0.04, elements_per_circle=6, order=1)
     R = rigid_body_modes(p1)
     assert np.abs(p1.stiffness @ R).max() < 1e-12 * np.abs(p1.stiffness).max()
     assert p1.meta["order"] == 1
 
 
-def test_solid_bad_input(geometry):
+def test_solid_bad_input(v6_geometry):
     with pytest.raises(ConfigError, match=r"crankshaft\.tie: must be 'rbe2' or 'rbe3'"):
-        solid.build_solid(geometry, tie="glue")
+        solid.build_solid(v6_geometry, tie="glue")
     with pytest.raises(ConfigError, match=r"crankshaft\.elements_per_circle"):
-        solid.build_solid(geometry, elements_per_circle=2)
+        solid.build_solid(v6_geometry, elements_per_circle=2)
     with pytest.raises(ConfigError, match=r"crankshaft\.solid\.order: must be 1 or 2"):
-        solid.build_solid(geometry, order=3)
+        solid.build_solid(v6_geometry, order=3)
 
 
 def solid_frequencies(structure, k=20):
@@ -130,10 +124,10 @@ def solid_frequencies(structure, k=20):
 
 
 @pytest.mark.slow  # ~30 s: coarse solid, eigsh and a two-level reduction
-def test_solid_ritz2_frequencies_below_2khz(geometry):
+def test_solid_ritz2_frequencies_below_2khz(v6_geometry):
     from crankdyn.reduction import reduce_structure
 
-    structure = solid.build_solid(geometry, mesh_size=0.04, elements_per_circle=5)
+    structure = solid.build_solid(v6_geometry, mesh_size=0.04, elements_per_circle=5)
     f_full = solid_frequencies(structure)[6:]  # free-free: 6 rigid-body modes
     reduced = reduce_structure(structure, method="ritz2", n_vectors=(20, 40))
     w2 = sla.eigh(reduced.stiffness, reduced.mass, eigvals_only=True)
@@ -145,11 +139,11 @@ def test_solid_ritz2_frequencies_below_2khz(geometry):
 
 
 @pytest.fixture(scope="module")
-def split_geometry(geometry):
+def split_geometry(v6_geometry):
     import dataclasses
 
-    throws = tuple(dataclasses.replace(t, split_angle=30.0) for t in geometry.throws)
-    return dataclasses.replace(geometry, throws=throws)
+    throws = tuple(dataclasses.replace(t, split_angle=30.0) for t in v6_geometry.throws)
+    return dataclasses.replace(v6_geometry, throws=throws)
 
 
 def test_split_pins_match_the_beam_points_and_mass(split_geometry):
@@ -177,11 +171,11 @@ def test_split_pins_match_the_beam_points_and_mass(split_geometry):
     assert np.abs(split.stiffness @ R).max() < 1e-12 * np.abs(split.stiffness).max()
 
 
-def test_split_pins_that_do_not_overlap_raise(geometry):
+def test_split_pins_that_do_not_overlap_raise(v6_geometry):
     import dataclasses
 
     # offset 2 r sin(split / 2) >= pin diameter: r = 42 mm, d = 57 mm -> split > 85.5 deg
-    throws = (dataclasses.replace(geometry.throws[0], split_angle=90.0), *geometry.throws[1:])
+    throws = (dataclasses.replace(v6_geometry.throws[0], split_angle=90.0), *v6_geometry.throws[1:])
     with pytest.raises(ConfigError, match=r"throws\[0\]\.split_angle: the half-pins do not "
                                           r"overlap"):
-        solid.build_solid(dataclasses.replace(geometry, throws=throws), mesh_size=0.04)
+        solid.build_solid(dataclasses.replace(v6_geometry, throws=throws), mesh_size=0.04)

@@ -9,7 +9,6 @@ from numpy.testing import assert_allclose
 import crankdyn as cd
 from crankdyn.engine.from_config import engine_from_model
 from crankdyn.engine.loads import crankpin_loads
-from crankdyn.system.engine_torsion import engine_torsion
 from crankdyn.system.engine_torsion_orders import (
     cut_torques,
     engine_order_torques,
@@ -18,27 +17,19 @@ from crankdyn.system.engine_torsion_orders import (
 )
 from crankdyn.torsion.orders import order_response
 
-L5 = "examples/l5_engine.toml"
-
-
-@pytest.fixture(scope="module")
-def l5():
-    model = cd.load(L5)
-    return model, engine_torsion(model)
-
 
 def _total_torque(model, speed, theta):
     return crankpin_loads(engine_from_model(model), speed, theta).total_torque
 
 
-def test_order_synthesis_reproduces_engine_torque(l5):
+def test_order_synthesis_reproduces_engine_torque(l5_torsion):
     """Σ_c Σ_k Re C_k,c e^{ikθ} + mean = the engine's total crank torque, to the truncation.
 
     The error must fall as orders are added (a Fourier series of a smooth periodic torque);
     with orders up to 48 the rms residual is < 0.5 % of the torque's rms variation (measured
     4e-5; 2.6e-4 up to 24, 2.1e-2 up to 12), up to 6 (the waterfall's) it is larger but
     < 35 % (measured 15 %: the gas-pressure peak is sharp)."""
-    model, et = l5
+    model, et = l5_torsion
     speed = model.operating.speed
     theta = np.linspace(0.0, 4 * math.pi, 1440, endpoint=False)
     total = _total_torque(model, speed, theta)
@@ -52,9 +43,9 @@ def test_order_synthesis_reproduces_engine_torque(l5):
     assert errors[0] < 0.35
 
 
-def test_inertia_torque_scales_with_speed_squared(l5):
+def test_inertia_torque_scales_with_speed_squared(l5_torsion):
     """At 2x the speed the synthesis matches the engine's torque with gas held, inertia x4."""
-    model, et = l5
+    model, et = l5_torsion
     speed = model.operating.speed
     theta = np.linspace(0.0, 4 * math.pi, 1440, endpoint=False)
     t = engine_order_torques(model, et.cylinder_nodes, max_order=48.0)
@@ -64,9 +55,9 @@ def test_inertia_torque_scales_with_speed_squared(l5):
     assert_allclose(got, expected, atol=5e-3 * np.std(expected))
 
 
-def test_cylinders_are_one_phasor_delayed_by_firing_angle(l5):
+def test_cylinders_are_one_phasor_delayed_by_firing_angle(l5_torsion):
     """Alike cylinders: A_k,c and φ_k,c (after undoing the delay k α_c) equal cylinder 1's."""
-    model, et = l5
+    model, et = l5_torsion
     t = engine_order_torques(model, et.cylinder_nodes)
     exc = t.excitation(model.operating.speed)
     assert_allclose(exc.amplitudes, exc.amplitudes[:, :1] * np.ones((1, 5)), rtol=1e-9)
@@ -76,10 +67,10 @@ def test_cylinders_are_one_phasor_delayed_by_firing_angle(l5):
     assert_allclose(np.degrees(t.firing_angles), [0, 144, 576, 288, 432], atol=1e-9)
 
 
-def test_forced_response_energy_balance(l5):
+def test_forced_response_energy_balance(l5_torsion):
     """Mean input power ½ ω Im(Fᵀ conj Θ) = dissipated ½ ω² Θᴴ C Θ for every speed and order
     (linear viscous model; round-off tolerance)."""
-    model, et = l5
+    model, et = l5_torsion
     t = engine_order_torques(model, et.cylinder_nodes)
     speeds = np.linspace(200.0, 650.0, 7)
     q = np.asarray(model.torsion.orders)
@@ -96,10 +87,10 @@ def test_forced_response_energy_balance(l5):
             assert_allclose(p_in, p_out, rtol=1e-8)
 
 
-def test_cut_torque_balances_inertia_torques(l5):
+def test_cut_torque_balances_inertia_torques(l5_torsion):
     """Torque across the cut after station s = Σ_{i<=s} (T_i + ω² J_i Θ_i - iω c_i Θ_i ...):
     checked without damping as T_cut = Σ_{i<=s} (F_i + ω² J_i Θ_i) (d'Alembert)."""
-    model, et = l5
+    model, et = l5_torsion
     from dataclasses import replace
 
     m = replace(et.locked_model, dampers=(), modal_damping=0.01)
@@ -116,8 +107,8 @@ def test_cut_torque_balances_inertia_torques(l5):
     assert_allclose(cut_torques(m, x[None], et.n_stations)[0], expected, rtol=1e-8)
 
 
-def test_waterfall_needs_speed_range(l5):
-    model, _ = l5
+def test_waterfall_needs_speed_range(l5_torsion):
+    model, _ = l5_torsion
     op = model.operating.model_copy(update={"speed_range": None})
     bad = model.model_copy(update={"operating": op})
     with pytest.raises(cd.ConfigError, match=r"operating\.speed_range"):
@@ -126,8 +117,8 @@ def test_waterfall_needs_speed_range(l5):
         engine_torsion_study(bad)
 
 
-def test_order_not_of_the_cycle_is_refused(l5):
-    model, et = l5
+def test_order_not_of_the_cycle_is_refused(l5_torsion):
+    model, et = l5_torsion
     t = engine_order_torques(model, et.cylinder_nodes)
     with pytest.raises(cd.ConfigError, match=r"torsion\.orders\[0\]"):
         t.excitation(400.0, [0.75])

@@ -134,6 +134,9 @@ def centrifugal_load(structure: Structure, speed: float) -> np.ndarray:
     (exact for beams, whose shape functions hold that field along their axes). Lumped
     masses listed in ``structure.meta["beam_model"].point_masses`` are replaced by the exact
     force ``m ω² (x, y)`` of their centre of gravity, moved to their node with its moment.
+    The one definition: :func:`crankdyn.reduction.loads.centrifugal_load` (the Ritz load
+    direction) is this at ω = 1, so the reduced basis holds the load the run applies.
+    A structure without ``beam_model`` (solid, imported) gets ``ω² M d`` alone.
     """
     d = np.zeros(structure.n_dof)
     for col in (0, 1):  # ux, uy columns of node_dofs; x, y of coords

@@ -42,6 +42,10 @@ from crankdyn.fe.structure import COMPONENTS, Structure
 HEADER = ("name", "x", "y", "z", *COMPONENTS)
 #: Default matrix names per format (``mass_name``, ``stiffness_name`` override them).
 DEFAULT_NAMES = {"op4": ("MAA", "KAA"), "dmig": ("MAAX", "KAAX")}
+#: Key paths that errors about the mass and the stiffness name (direct calls).
+MATRIX_KEYS = ("crankshaft.mass", "crankshaft.stiffness")
+#: The same for a model file's ``[crankshaft.imported]`` table.
+IMPORTED_KEYS = ("crankshaft.imported.mass_file", "crankshaft.imported.stiffness_file")
 
 
 def read_nodes(path: str | Path, n_dof: int,
@@ -115,11 +119,15 @@ def _check_dof_map(node_dofs: np.ndarray, n_dof: int) -> None:
                           "no node; every DOF needs a node row")
 
 
-def load_matrix_market(mass: str | Path, stiffness: str | Path, nodes: str | Path) -> Structure:
-    """Structure from Matrix Market ``mass`` and ``stiffness`` files and a node table."""
-    M = _read_mm(mass, "crankshaft.mass")
-    K = _read_mm(stiffness, "crankshaft.stiffness")
-    return _structure(M, K, nodes, {"model": "imported", "format": "matrix-market"})
+def load_matrix_market(mass: str | Path, stiffness: str | Path, nodes: str | Path, *,
+                       keys: tuple[str, str] = MATRIX_KEYS) -> Structure:
+    """Structure from Matrix Market ``mass`` and ``stiffness`` files and a node table.
+
+    ``keys``: the key paths that errors about the mass and the stiffness name.
+    """
+    M = _read_mm(mass, keys[0])
+    K = _read_mm(stiffness, keys[1])
+    return _structure(M, K, nodes, {"model": "imported", "format": "matrix-market"}, keys=keys)
 
 
 def _read_mm(path: str | Path, key: str) -> sp.csr_matrix:
@@ -131,27 +139,66 @@ def _read_mm(path: str | Path, key: str) -> sp.csr_matrix:
 
 def load_op4(path: str | Path, nodes: str | Path, *, mass: str = "MAA",
              stiffness: str = "KAA") -> Structure:
-    """Structure from a Nastran OP4 file holding matrices ``mass`` and ``stiffness``."""
+    """Structure from a Nastran OP4 file holding matrices ``mass`` and ``stiffness``.
+
+    The file and the node table are read once.
+
+    Raises
+    ------
+    ConfigError
+        pyNastran missing (extra ``[nastran]``), unreadable file or matrix absent (key
+        ``crankshaft.op4``), a matrix that is not symmetric (``crankshaft.mass`` /
+        ``crankshaft.stiffness``), and every node-table problem of :func:`read_nodes`.
+    """
+    return load_op4_files(path, path, nodes, mass=mass, stiffness=stiffness,
+                          keys=("crankshaft.op4", "crankshaft.op4"), matrix_keys=MATRIX_KEYS)
+
+
+def load_op4_files(mass_file: str | Path, stiffness_file: str | Path, nodes: str | Path, *,
+                   mass: str = "MAA", stiffness: str = "KAA",
+                   keys: tuple[str, str] = IMPORTED_KEYS,
+                   matrix_keys: tuple[str, str] | None = None) -> Structure:
+    """Structure from matrix ``mass`` of OP4 ``mass_file`` and ``stiffness`` of
+    ``stiffness_file`` (the same file is read once, both matrices in one pass).
+
+    ``keys``: the key paths of read errors of each file; ``matrix_keys`` those of a mass or
+    stiffness that is not symmetric (default: ``keys``).
+    """
+    if Path(mass_file).resolve() == Path(stiffness_file).resolve():
+        found = _read_op4(mass_file, [mass, stiffness], keys[0])
+        M, K = found[mass], found[stiffness]
+    else:
+        M = _read_op4(mass_file, [mass], keys[0])[mass]
+        K = _read_op4(stiffness_file, [stiffness], keys[1])[stiffness]
+    return _structure(M, K, nodes, {"model": "imported", "format": "op4"},
+                      keys=keys if matrix_keys is None else matrix_keys)
+
+
+def _read_op4(path: str | Path, names: list[str], key: str) -> dict[str, sp.csr_matrix]:
+    """The matrices ``names`` of an OP4 file, read in one call (a second, unfiltered read
+    only to list the file's matrices in the error when one is missing)."""
     try:
         from pyNastran.op4.op4 import read_op4
     except ImportError:
         raise ConfigError("crankshaft.imported.format", "OP4 files need the optional package "
                           "pyNastran: pip install \"crankdyn[nastran]\"") from None
-
     try:
-        matrices = read_op4(str(path), matrix_names=[mass, stiffness])
+        matrices = read_op4(str(path), matrix_names=list(dict.fromkeys(names)))
     except (OSError, ValueError, KeyError) as exc:
-        raise ConfigError("crankshaft.op4", f"cannot read {path}: {exc}") from None
-    missing = [n for n in (mass, stiffness) if n not in matrices]
+        raise ConfigError(key, f"cannot read {path}: {exc}") from None
+    missing = [n for n in names if n not in matrices]
     if missing:
-        raise ConfigError("crankshaft.op4", f"{path} lacks matrix {missing}; has "
-                          f"{sorted(matrices)}")
-    M, K = (sp.csr_matrix(matrices[n].data) for n in (mass, stiffness))
-    return _structure(M, K, nodes, {"model": "imported", "format": "op4"})
+        try:
+            present = sorted(read_op4(str(path)))
+        except (OSError, ValueError, KeyError):
+            present = sorted(matrices)
+        raise ConfigError(key, f"{path} lacks matrix {missing}; has {present}")
+    return {n: sp.csr_matrix(matrices[n].data) for n in names}
 
 
 def load_dmig(mass_file: str | Path, stiffness_file: str | Path, nodes: str | Path, *,
-              mass: str = "MAAX", stiffness: str = "KAAX") -> Structure:
+              mass: str = "MAAX", stiffness: str = "KAAX",
+              keys: tuple[str, str] = MATRIX_KEYS) -> Structure:
     """Structure from Nastran DMIG matrices ``mass`` and ``stiffness`` and a node table.
 
     The two files may be the same (read once). Symmetric (IFO 6) and square (IFO 1) real
@@ -162,7 +209,8 @@ def load_dmig(mass_file: str | Path, stiffness_file: str | Path, nodes: str | Pa
     ------
     ConfigError
         pyNastran missing (extra ``[nastran]``), unreadable file, matrix absent or not a real
-        square / symmetric one, and every node-table problem of :func:`read_nodes`.
+        square / symmetric one (a symmetry check of the assembled matrices names ``keys``),
+        and every node-table problem of :func:`read_nodes`.
     """
     key = "crankshaft.imported"
     if Path(mass_file).resolve() == Path(stiffness_file).resolve():
@@ -173,19 +221,20 @@ def load_dmig(mass_file: str | Path, stiffness_file: str | Path, nodes: str | Pa
                                           key=f"{key}.stiffness_file")}
     (M, K), labels = nastran_dmig.assemble_dmig([found[mass], found[stiffness]], key=key)
     return _structure(M, K, nodes, {"model": "imported", "format": "dmig",
-                                    "dmig_labels": labels}, labels=labels)
+                                    "dmig_labels": labels}, labels=labels, keys=keys)
 
 
 def _structure(M: sp.csr_matrix, K: sp.csr_matrix, nodes: str | Path, meta: dict,
-               labels: np.ndarray | None = None) -> Structure:
+               labels: np.ndarray | None = None,
+               keys: tuple[str, str] = MATRIX_KEYS) -> Structure:
     if M.shape != K.shape or M.shape[0] != M.shape[1]:
         raise ConfigError("crankshaft", f"mass {M.shape} and stiffness {K.shape} must be square "
                           "and of equal size")
-    for name, A in (("mass", M), ("stiffness", K)):
+    for key, what, A in ((keys[0], "mass", M), (keys[1], "stiffness", K)):
         asym = abs(A - A.T).max() if A.nnz else 0.0
         if asym > 1e-9 * max(abs(A).max(), 1e-300):
-            raise ConfigError(f"crankshaft.{name}", f"matrix is not symmetric (max |A-Aᵀ| "
-                              f"{asym:.3e})")
+            raise ConfigError(key, f"matrix is not symmetric (max |A-Aᵀ| {asym:.3e}); the "
+                              f"{what} must be symmetric")
     coords, node_dofs, sets = read_nodes(nodes, M.shape[0], labels)
     return Structure(mass=M, stiffness=K, coords=coords, node_dofs=node_dofs, node_sets=sets,
                      meta=meta)
@@ -301,16 +350,14 @@ def build_imported_crankshaft(model: Any) -> Structure:
     if spec is None:
         raise ConfigError("crankshaft.imported", "required when model = 'imported'")
     if spec.format == "matrix-market":
-        return load_matrix_market(spec.mass_file, spec.stiffness_file, spec.dof_map_file)
+        return load_matrix_market(spec.mass_file, spec.stiffness_file, spec.dof_map_file,
+                                  keys=IMPORTED_KEYS)
     if spec.format not in DEFAULT_NAMES:
         raise ConfigError("crankshaft.imported.format", f"must be 'matrix-market', 'op4' or "
                           f"'dmig', got {spec.format!r}")
     default_mass, default_stiffness = DEFAULT_NAMES[spec.format]
     mass = getattr(spec, "mass_name", None) or default_mass
     stiffness = getattr(spec, "stiffness_name", None) or default_stiffness
-    if spec.format == "dmig":
-        return load_dmig(spec.mass_file, spec.stiffness_file, spec.dof_map_file, mass=mass,
-                         stiffness=stiffness)
-    M = load_op4(spec.mass_file, spec.dof_map_file, mass=mass, stiffness=mass)
-    K = load_op4(spec.stiffness_file, spec.dof_map_file, mass=stiffness, stiffness=stiffness)
-    return K.with_matrices(mass=M.mass)
+    load = load_dmig if spec.format == "dmig" else load_op4_files
+    return load(spec.mass_file, spec.stiffness_file, spec.dof_map_file, mass=mass,
+                stiffness=stiffness, keys=IMPORTED_KEYS)

@@ -20,9 +20,8 @@ from crankdyn.engine.harmonics import order_spectrum
 from crankdyn.engine.loads import CrankpinLoads, crankpin_loads, crankshaft_loads, to_fixed
 from crankdyn.post import plots
 from crankdyn.post.netcdf import write_netcdf
+from crankdyn.post.report import RPM
 from crankdyn.system.static import StaticBearingLoads, lever_rule
-
-RPM = 60.0 / (2.0 * math.pi)
 
 
 def _static_loads(model: Any, engine: Any, pins: CrankpinLoads) -> list[StaticBearingLoads]:

@@ -16,13 +16,12 @@ import xarray as xr
 from crankdyn.config.torsion import TorsionModelSpec, load_torsion_spec
 from crankdyn.errors import ConfigError
 from crankdyn.post.netcdf import write_netcdf
+from crankdyn.post.report import RPM
 from crankdyn.torsion.absorbers import flexible_mode_index
 from crankdyn.torsion.build import BuiltTorsion, build_torsional_model
 from crankdyn.torsion.compare import AbsorberPerformance, compare_absorbers
 from crankdyn.torsion.model import TorsionalModel
 from crankdyn.torsion.orders import campbell
-
-RPM = 60.0 / (2.0 * math.pi)
 
 
 def _built(model_or_spec: Any) -> BuiltTorsion:

@@ -12,6 +12,7 @@ singular stiffness is reported the same way everywhere.
 from __future__ import annotations
 
 import warnings
+import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -233,6 +234,9 @@ class Basis:
         Numerical rank of ``TᵀMT`` (equals ``m`` for an accepted basis).
     info
         Read-only extras (shift used, number of vectors per level, ...).
+    mass_gram
+        The ``TᵀMT`` that :meth:`checked` measured (read-only; ``None`` if not measured);
+        :meth:`project` hands out a copy of it for that same ``M`` instead of recomputing it.
     """
 
     T: Any
@@ -242,6 +246,8 @@ class Basis:
     orthonormality_error: float | None = None
     rank: int | None = None
     info: Mapping[str, Any] = field(default_factory=dict)
+    mass_gram: np.ndarray | None = field(default=None, repr=False)
+    _measured_mass: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("retained_dofs", "retained_columns"):
@@ -253,6 +259,10 @@ class Basis:
             T.setflags(write=False)
             object.__setattr__(self, "T", T)
         object.__setattr__(self, "info", MappingProxyType(dict(self.info)))
+        if self.mass_gram is not None:
+            G = np.array(self.mass_gram, dtype=float)
+            G.setflags(write=False)
+            object.__setattr__(self, "mass_gram", G)
 
     @classmethod
     def checked(
@@ -281,7 +291,19 @@ class Basis:
             retained_dofs=empty if retained_dofs is None else retained_dofs,
             retained_columns=empty if retained_columns is None else retained_columns,
             orthonormality_error=error, rank=rank, info=info or {},
+            mass_gram=G, _measured_mass=_weak(M),
         )
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle without the weak reference (a copy is re-measured by :meth:`project`)."""
+        state = dict(self.__dict__)
+        state["_measured_mass"] = None
+        state["info"] = dict(self.info)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        object.__setattr__(self, "info", MappingProxyType(dict(state["info"])))
 
     @property
     def n_dof(self) -> int:
@@ -300,9 +322,18 @@ class Basis:
     def project(
         self, M: Any, C: Any = None, K: Any = None
     ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
-        """Reduced ``(TᵀMT, TᵀCT, TᵀKT)`` (``None`` where the input is ``None``), symmetrised."""
+        """Reduced ``(TᵀMT, TᵀCT, TᵀKT)`` (``None`` where the input is ``None``), symmetrised.
+
+        ``TᵀMT`` of the very ``M`` object :meth:`checked` measured is a copy of
+        :attr:`mass_gram` (matrices are never changed in place, DESIGN.md "Immutability").
+        """
         self._check_rows(M, "M")
-        return gram(self.T, M), _maybe_gram(self.T, C, self), _maybe_gram(self.T, K, self)
+        measured = self._measured_mass() if self._measured_mass is not None else None
+        if self.mass_gram is not None and measured is M:
+            Mr = self.mass_gram.copy()
+        else:
+            Mr = gram(self.T, M)
+        return Mr, _maybe_gram(self.T, C, self), _maybe_gram(self.T, K, self)
 
     def project_load(self, F: Any) -> np.ndarray:
         """Reduced load ``Tᵀ F`` (``F`` is ``n_dof`` or ``n_dof x k``)."""
@@ -324,6 +355,15 @@ class Basis:
     def _check_rows(self, A: Any, name: str) -> None:
         if A.shape != (self.n_dof, self.n_dof):
             raise ConfigError(name, f"has shape {A.shape}, expected ({self.n_dof}, {self.n_dof})")
+
+
+def _weak(M: Any) -> Any:
+    """A weak reference to ``M`` (``None`` where the type has none): identifies the measured
+    matrix without keeping it alive."""
+    try:
+        return weakref.ref(M)
+    except TypeError:
+        return None
 
 
 def _maybe_gram(T: Any, A: Any, basis: Basis) -> np.ndarray | None:

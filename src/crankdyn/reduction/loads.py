@@ -13,6 +13,7 @@ import re
 import numpy as np
 import scipy.sparse as sp
 
+from crankdyn.engine import loads as engine_loads
 from crankdyn.errors import ConfigError
 from crankdyn.fe import lumped
 from crankdyn.fe.structure import COMPONENTS, Structure
@@ -84,13 +85,14 @@ def bearing_reaction_loads(structure: Structure) -> np.ndarray:
 
 
 def centrifugal_load(structure: Structure) -> np.ndarray:
-    """Centrifugal load per unit ω² [N/(rad/s)²]: ``M r`` with ``r = (x, y, 0)`` (CRANKSYM §3.3)."""
-    r = np.zeros(structure.n_dof)
-    for axis, comp in enumerate(("ux", "uy")):
-        col = structure.node_dofs[:, COMPONENTS.index(comp)]
-        has = col >= 0
-        r[col[has]] = structure.coords[has, axis]
-    return np.asarray(structure.mass @ r)
+    """Centrifugal load per unit ω² [N/(rad/s)², N m/(rad/s)²] in the rotating frame at θ = 0.
+
+    The load the engine applies (:func:`crankdyn.engine.loads.centrifugal_load` at ω = 1):
+    ``M r`` with ``r = (x, y, 0)`` for the elements, and the exact ``m (x, y)`` of the centre
+    of gravity of each offset point mass, moved to its node with its moment (CRANKSYM §3.3).
+    One definition, so that the Ritz basis holds the load the coupled run applies.
+    """
+    return engine_loads.centrifugal_load(structure, 1.0)
 
 
 def rigid_body_modes(structure: Structure) -> np.ndarray:

@@ -43,7 +43,8 @@ from crankdyn.fe import beam
 from crankdyn.fe.structure import Structure
 
 __all__ = ["coupled_frequencies", "fixed_to_rotating", "probe_history", "pulley_angular_vibration",
-           "rotating_to_fixed", "section_stresses", "spectral_derivative"]
+           "rotating_to_fixed", "section_stresses", "spectral_derivative",
+           "spectral_derivatives"]
 
 _J = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 DIRECTIONS: tuple[str, ...] = ("x", "y", "z")
@@ -71,14 +72,24 @@ def spectral_derivative(values: np.ndarray, period: float, order: int = 1) -> np
     Exact for every harmonic below the Nyquist one; the Nyquist term (even sample counts)
     is dropped from odd derivatives, where its derivative is not real.
     """
+    return spectral_derivatives(values, period, (order,))[0]
+
+
+def spectral_derivatives(values: np.ndarray, period: float,
+                         orders: Sequence[int] = (1, 2)) -> tuple[np.ndarray, ...]:
+    """:func:`spectral_derivative` of every order in ``orders`` from one forward FFT."""
     values = np.asarray(values, dtype=float)
     n = values.shape[0]
     wave = 2.0 * np.pi / period * np.fft.rfftfreq(n, d=1.0 / n)
-    factor = (1j * wave) ** order
-    if n % 2 == 0 and order % 2 == 1:
-        factor[-1] = 0.0
     spectrum = np.fft.rfft(values, axis=0)
-    return np.fft.irfft(spectrum * factor.reshape((-1,) + (1,) * (values.ndim - 1)), n=n, axis=0)
+    out = []
+    for order in orders:
+        factor = (1j * wave) ** order
+        if n % 2 == 0 and order % 2 == 1:
+            factor[-1] = 0.0
+        out.append(np.fft.irfft(spectrum * factor.reshape((-1,) + (1,) * (values.ndim - 1)),
+                                n=n, axis=0))
+    return tuple(out)
 
 
 def _cycle(angles_rad: Any, n_rows: int) -> tuple[np.ndarray, float]:
@@ -157,8 +168,8 @@ def probe_history(structure: Structure, reduced: Any, q_history: Any, angles_rad
         raise ConfigError("operating.speed", f"must be finite, got {omega!r}")
     points = _probe_names(structure, names)
     U = _node_displacements(structure, reduced, q, [structure.node(p) for p in points])
-    du = spectral_derivative(U, period, 1) * omega  # d/dt = omega d/dtheta
-    ddu = spectral_derivative(U, period, 2) * omega**2
+    dU, ddU = spectral_derivatives(U, period, (1, 2))  # one FFT of U for both
+    du, ddu = dU * omega, ddU * omega**2  # d/dt = omega d/dtheta
     data: dict[str, Any] = {}
     labels = {0: ("displacement", "velocity", "acceleration", "m"),
               3: ("rotation", "angular_velocity", "angular_acceleration", "rad")}

@@ -2,10 +2,14 @@
 
 Solvers are cached per (bearing, oil, grid, cavitation) so that repeated calls reuse the
 grid, index maps and face coordinates; pass a :class:`Solver` around for explicit control.
+Solvers of a deformed film (``deformation=``) are cached apart, keyed by the deformation's
+shape and a hash of its float64 bytes (a small LRU: an EHD iteration brings a new
+deformation per step, which must not evict the undeformed solvers).
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections import OrderedDict
 
@@ -20,20 +24,40 @@ from crankdyn.errors import BearingError, SolverError
 
 _CACHE: OrderedDict = OrderedDict()
 _CACHE_SIZE = 16
+_DEFORMED_CACHE: OrderedDict = OrderedDict()
+_DEFORMED_CACHE_SIZE = 8
 
 
 def get_solver(
-    brg: JournalBearing, oil: Oil, grid: tuple[int, int] = (21, 181), cavitation: str = "jfo"
+    brg: JournalBearing, oil: Oil, grid: tuple[int, int] = (21, 181), cavitation: str = "jfo",
+    deformation: np.ndarray | None = None,
 ) -> Solver:
-    """Cached :class:`Solver` for (brg, oil, grid, cavitation)."""
+    """Cached :class:`Solver` for (brg, oil, grid, cavitation[, deformation]).
+
+    A ``deformation`` (nz, ntheta) [m] is keyed by its shape and a BLAKE2 hash of its float64
+    bytes, so equal arrays (any object) share a solver; the solver holds its own copy, so
+    changing the caller's array later cannot alter a cached one.
+    """
     key = (brg, oil, tuple(int(n) for n in grid), cavitation)
+    if deformation is None:
+        return _lookup(_CACHE, _CACHE_SIZE, key, lambda: Solver(brg, oil, grid, cavitation))
+    d = np.ascontiguousarray(deformation, dtype=float)
+    digest = (d.shape, hashlib.blake2b(d.tobytes(), digest_size=16).digest())
+    return _lookup(_DEFORMED_CACHE, _DEFORMED_CACHE_SIZE, (*key, digest),
+                   lambda: Solver(brg, oil, grid, cavitation, d))
+
+
+def _lookup(cache: OrderedDict, size: int, key: tuple, build) -> Solver:
+    """LRU: the cached solver of ``key`` (moved to the end), or a new one from ``build()``."""
     try:
-        solver = _CACHE.pop(key)
-    except (KeyError, TypeError):
-        solver = Solver(brg, oil, grid=grid, cavitation=cavitation)
-    _CACHE[key] = solver
-    while len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
+        solver = cache.pop(key)
+    except KeyError:
+        solver = build()
+    except TypeError:  # an unhashable bearing or oil: build, do not cache
+        return build()
+    cache[key] = solver
+    while len(cache) > size:
+        cache.popitem(last=False)
     return solver
 
 
@@ -65,7 +89,8 @@ def solve(
     dt
         Time step [s] for transient JFO; None for the quasi-static film.
     deformation
-        Optional elastic film opening delta (nz, ntheta) [m].
+        Optional elastic film opening delta (nz, ntheta) [m]; its solver is cached by
+        content (:func:`get_solver`).
     guess
         Solution whose active set warm-starts the solve (overrides ``previous``'s; the fill
         history still comes from ``previous``).
@@ -73,10 +98,7 @@ def solve(
         Hold the cavitation set of ``guess`` (or ``previous``): one linear solve, no
         active-set update (:meth:`Solver.solve`).
     """
-    if deformation is not None:
-        solver = Solver(brg, oil, grid, cavitation, deformation)
-    else:
-        solver = get_solver(brg, oil, grid, cavitation)
+    solver = get_solver(brg, oil, grid, cavitation, deformation)
     return solver.solve(st, previous, dt, guess, fixed_set)
 
 

@@ -1,0 +1,44 @@
+"""Shared fixtures of the test suite (models built once per session).
+
+The objects handed out are frozen (:class:`crankdyn.fe.structure.Structure`,
+:class:`crankdyn.config.schema.Model`); tests must not write into their arrays (several
+tests check exactly that for the functions they call).
+"""
+
+from pathlib import Path
+
+import pytest
+
+import crankdyn as cd
+from crankdyn.fe.crankshaft import build_crankshaft
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.fixture(scope="session")
+def v6_model():
+    """``examples/v6_engine.toml`` loaded."""
+    return cd.load(EXAMPLES / "v6_engine.toml")
+
+
+@pytest.fixture(scope="session")
+def v6_structure(v6_model):
+    """The V6 example's beam crankshaft (336 DOF)."""
+    return build_crankshaft(v6_model)
+
+
+@pytest.fixture(scope="session")
+def v6_geometry(v6_model):
+    """The V6 example's crankshaft geometry (input of the beam and solid builders)."""
+    from crankdyn.fe.crank_geometry import geometry_from_model
+
+    return geometry_from_model(v6_model)
+
+
+@pytest.fixture(scope="session")
+def l5_torsion():
+    """``examples/l5_engine.toml`` and its engine torsional model: ``(model, engine_torsion)``."""
+    from crankdyn.system.engine_torsion import engine_torsion
+
+    model = cd.load(EXAMPLES / "l5_engine.toml")
+    return model, engine_torsion(model)
