@@ -78,11 +78,24 @@ class GreenwoodTripp:
         )
 
 
+def contact_parameters(model: GreenwoodTripp) -> tuple[float, float, float, float, float]:
+    """Constants of :func:`regularised_film` and :func:`contact_pressure`.
+
+    Returns
+    -------
+    tuple of float
+        (h_0, sigma, K' E' 4.4086e-5, 6.804, 4): film floor [m], roughness [m], scale of
+        the asperity pressure [Pa], exponent and cut-off H of the F_{5/2} fit.
+    """
+    return (float(model.film_floor * model.sigma), float(model.sigma),
+            float(model.k_prime * model.modulus * F52_COEFF), F52_EXPONENT, F52_CUTOFF)
+
+
 def contact_pressure(model: GreenwoodTripp, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Asperity pressure p_c(h) [Pa] and its derivative dp_c/dh [Pa/m]."""
     big_h = np.asarray(h, dtype=float) / model.sigma
     gap = np.maximum(F52_CUTOFF - big_h, 0.0)
-    scale = model.k_prime * model.modulus * F52_COEFF
+    scale = contact_parameters(model)[2]
     gap_m1 = gap ** (F52_EXPONENT - 1.0)  # one power for both: gap^E = gap^(E-1) gap
     p = scale * gap_m1 * gap
     dp = -scale * F52_EXPONENT * gap_m1 / model.sigma

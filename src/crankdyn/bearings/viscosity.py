@@ -132,7 +132,7 @@ class Oil:
             zr, a, k = self._roelands
             q_max = k * special.gammaincc(a, zr)
             arg = q / q_max
-        if np.any(arg >= 1.0 - 1e-12):
+        if arg.size and float(arg.max()) >= 1.0 - 1e-12:  # NaN: not (as np.any(arg >= ..))
             raise SolverError(
                 f"{self.viscosity_law} viscosity: pressure unbounded (reduced pressure >= its "
                 "limit); give the oil a limiting_pressure",
@@ -144,11 +144,16 @@ class Oil:
         return ROELANDS_P0 * (zqa**a - 1.0)
 
     def _limit(self) -> tuple[float, float, float] | None:
-        """(p_L, q(p_L), mu(p_L)/mu_0) or None without a limit."""
+        """(p_L, q(p_L), mu(p_L)/mu_0) or None without a limit (computed once per oil)."""
         if self.limiting_pressure is None:
             return None
-        pl = float(self.limiting_pressure)
-        return pl, float(self._q_law(np.array(pl))), math.exp(float(self._log_mu_ratio(pl)))
+        try:
+            return self.__dict__["_limit_values"]
+        except KeyError:
+            pl = float(self.limiting_pressure)
+            lim = pl, float(self._q_law(np.array(pl))), math.exp(float(self._log_mu_ratio(pl)))
+            self.__dict__["_limit_values"] = lim  # a cache, not a field (frozen dataclass)
+            return lim
 
     # ----------------------------------------------------------------- public
     def mu(self, p: np.ndarray) -> np.ndarray:
@@ -184,7 +189,13 @@ class Oil:
             p = self._p_law(q)
             return p, np.exp(self._log_mu_ratio(p))
         pl, ql, ml = lim
-        below = q <= ql
-        p = np.where(below, self._p_law(np.minimum(q, ql) * (1.0 - 1e-15)), 0.0)
-        p = np.where(below, p, pl + (q - ql) * ml)
-        return p, np.where(below, np.exp(self._log_mu_ratio(np.minimum(p, pl))), ml)
+        if q.size and float(q.max()) <= ql:  # the usual case: no q beyond q(p_L) (NaN: not)
+            p = self._p_law(q * (1.0 - 1e-15))
+            return p, np.exp(self._log_mu_ratio(np.minimum(p, pl)))
+        p = self._p_law(np.minimum(q, ql) * (1.0 - 1e-15))
+        dpdq = np.exp(self._log_mu_ratio(np.minimum(p, pl)))
+        above = q > ql  # linear beyond the limit (rare: only the where-calls it needs)
+        if above.any():
+            p = np.where(above, pl + (q - ql) * ml, p)
+            dpdq = np.where(above, ml, dpdq)
+        return p, dpdq

@@ -28,10 +28,11 @@ class _SolveMemo:
 
     SIZE = 6
 
-    def __init__(self) -> None:
+    def __init__(self, solver: Any = None) -> None:
         self.solves: dict[bytes, Any] = {}
         self.last: Any = None
         self.held = 0
+        self.solver = solver  # (spec, Reynolds solver) of this bearing: found once, passed on
 
     def put(self, key: bytes, hit: Any) -> None:
         if len(self.solves) >= self.SIZE:
@@ -75,9 +76,7 @@ class ReynoldsBearing:
         key = _key(z, zd, omega)
         hit = self._memo.solves.get(key)
         if hit is None:
-            from crankdyn.bearings import reynolds
-
-            solver = reynolds.get_solver(self.bearing, self.oil, self.grid, self.cavitation)
+            solver = self._solver()
             st, last = _state(z, zd, omega), self._memo.last
             if self.held_set and last is not None and self._memo.held < self.MAX_HELD:
                 held = replace(last, cavitated_nodes=last.proposed_cavitated_nodes)
@@ -88,6 +87,19 @@ class ReynoldsBearing:
                 hit = solver.force_and_jacobian(st, self.previous, self.dt)
             self._memo.put(key, hit)
         return hit
+
+    def _solver(self):
+        """The :class:`~crankdyn.bearings.reynolds.Solver` of this bearing, looked up once
+        (``get_solver`` hashes bearing and oil) and kept in the memo while the spec is the
+        same (a ``dataclasses.replace`` copy shares the memo)."""
+        spec = (id(self.bearing), id(self.oil), self.grid, self.cavitation)
+        held = self._memo.solver
+        if held is None or held[0] != spec:
+            from crankdyn.bearings import reynolds
+
+            held = spec, reynolds.get_solver(self.bearing, self.oil, self.grid, self.cavitation)
+            self._memo.solver = held
+        return held[1]
 
     def settled(self, z, zd, omega) -> bool:
         """Whether the solution at ``(z, zd)`` satisfies complementarity (its cavitation set
@@ -116,7 +128,8 @@ class ReynoldsBearing:
         sol = self._solve(z, zd, omega)[2]
         return ReynoldsBearing(self.bearing, self.oil, self.grid, self.cavitation,
                                self.transient, previous=sol,
-                               dt=h if self.transient else None, held_set=self.held_set)
+                               dt=h if self.transient else None, held_set=self.held_set,
+                               _memo=_SolveMemo(self._memo.solver))
 
     def fields(self, z, zd, omega) -> dict[str, np.ndarray]:
         """Pressure and film of the solution at ``(z, zd)`` on the solver's grid.

@@ -49,52 +49,138 @@ def film_coefficients(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx,
     as :func:`crankdyn.bearings.film.film`, :func:`~crankdyn.bearings.film.film_rate` and
     :func:`crankdyn.bearings.reynolds.assemble.coefficients_from_film`; ``inv_dt = 0``
     gives the quasi-static squeeze terms. Returns (h, gb, gz, cb, squeeze0, squeeze_r,
-    min film), ``h`` (3, nz, nt) the node, east-face and north-face films stacked.
+    hdot, min film), ``h`` (3, nz, nt) the node, east-face and north-face films stacked.
+    """
+    nz = zn.shape[0]
+    h = _raw_films(clearance, kin, cos3, sin3, zn, zf, delta3)
+    gb, gz, cb, sq0, sqr, hdot = _coefficients(h, kin, cos3, sin3, zn, row_width, dx, dz, mu0,
+                                               ubar, area, r_prev, inv_dt)
+    hmin = min(h[0].min(), h[1].min(), h[2, :nz - 1].min())
+    return h, gb, gz, cb, sq0, sqr, hdot, hmin
+
+
+@njit(cache=True)
+def film_coefficients_contact(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx, dz,
+                              mu0, ubar, area, r_prev, inv_dt, contact):
+    """:func:`film_coefficients` of a film with Greenwood--Tripp contact, in one pass.
+
+    ``contact`` = (h0, sigma, scale, exponent, cutoff) of
+    :func:`crankdyn.bearings.contact.contact_parameters`. The solver sees the regularised
+    film (:func:`crankdyn.bearings.contact.regularised_film`) at nodes and faces; the
+    asperity pressure (:func:`~crankdyn.bearings.contact.contact_pressure`) is evaluated
+    from the raw nodal film. Returns (h, hr, dhr, gb, gz, cb, squeeze0, squeeze_r, hdot,
+    pc, dpc, ok, n_contact): ``h`` the raw nodal film (nz, nt), ``hr`` = h_r(h) and
+    ``dhr`` = dh_r/dh stacked (3, nz, nt) like ``h`` of :func:`film_coefficients`, ``ok``
+    False where a regularised film is not finite and > 0, ``n_contact`` the number of
+    nodes with asperity pressure.
     """
     nz, nt = zn.shape
-    ex, ey, sx, sy, vx, vy, wsx, wsy = kin
-    h = np.empty((3, nz, nt))
+    h0, sigma, scale, exponent, cutoff = contact
+    h, hr, dhr, lo, hi = _regularised_films(clearance, kin, cos3, sin3, zn, zf, delta3,
+                                            4.0 * h0 * h0)
+    ok = lo > 0.0 and hi < np.inf  # h finite (a JournalState is): h_r is never NaN
+    gb, gz, cb, sq0, sqr, hdot = _coefficients(hr, kin, cos3, sin3, zn, row_width, dx, dz, mu0,
+                                               ubar, area, r_prev, inv_dt)
+    pc = np.zeros((nz, nt))
+    dpc = np.zeros((nz, nt))
+    n_contact = 0
+    for i in range(nz):
+        for j in range(nt):
+            gap = cutoff - h[i, j] / sigma  # contact.contact_pressure
+            if gap > 0.0:
+                gap_m1 = gap ** (exponent - 1.0)
+                pc[i, j] = scale * gap_m1 * gap
+                dpc[i, j] = -scale * exponent * gap_m1 / sigma
+                n_contact += 1
+    return h, hr, dhr, gb, gz, cb, sq0, sqr, hdot, pc, dpc, ok, n_contact
+
+
+@njit(cache=True)
+def _regularised_films(clearance, kin, cos3, sin3, zn, zf, delta3, four_h0sq):
+    """Raw nodal film (nz, nt) and the regularised films h_r with dh_r/dh at nodes, east
+    and north faces (3, nz, nt; :func:`crankdyn.bearings.contact.regularised_film`), with
+    the smallest and largest h_r. The raw face films are not kept."""
+    nz, nt = zn.shape
+    ex, ey, sx, sy = kin[0], kin[1], kin[2], kin[3]
+    h = np.empty((nz, nt))
+    hr = np.zeros((3, nz, nt))
+    dhr = np.zeros((3, nz, nt))
+    lo, hi = np.inf, 0.0
+    for f in range(3):
+        rows = nz - 1 if f == 2 else nz
+        for i in range(rows):
+            for j in range(nt):
+                zz = zf[i, j] if f == 2 else zn[i, j]  # film.film
+                x = clearance - (ex + sx * zz) * cos3[f, i, j] - (ey + sy * zz) * sin3[f, i, j]
+                x = x + delta3[f, i, j]
+                if f == 0:
+                    h[i, j] = x
+                root = np.sqrt(x * x + four_h0sq)
+                v = 0.5 * (x + root)
+                hr[f, i, j] = v
+                dhr[f, i, j] = 0.5 * (1.0 + x / root)
+                lo = min(lo, v)
+                hi = max(hi, v)
+    return h, hr, dhr, lo, hi
+
+
+@njit(cache=True)
+def _raw_films(clearance, kin, cos3, sin3, zn, zf, delta3):
+    """Films at nodes, east and north faces (3, nz, nt), :func:`crankdyn.bearings.film.film`
+    (the north rows < nz - 1; row nz - 1 of the north film is 0)."""
+    nz, nt = zn.shape
+    ex, ey, sx, sy = kin[0], kin[1], kin[2], kin[3]
+    h = np.zeros((3, nz, nt))
+    for f in range(3):
+        rows = nz - 1 if f == 2 else nz
+        for i in range(rows):
+            for j in range(nt):
+                zz = zf[i, j] if f == 2 else zn[i, j]
+                hf = clearance - (ex + sx * zz) * cos3[f, i, j] - (ey + sy * zz) * sin3[f, i, j]
+                h[f, i, j] = hf + delta3[f, i, j]
+    return h
+
+
+@njit(cache=True)
+def _coefficients(h, kin, cos3, sin3, zn, row_width, dx, dz, mu0, ubar, area, r_prev, inv_dt):
+    """FV coefficients (gb, gz, cb, squeeze0, squeeze_r) and squeeze rate hdot of the films
+    ``h`` (3, nz, nt) the solver sees (:func:`film_coefficients`)."""
+    nz, nt = zn.shape
+    vx, vy, wsx, wsy = kin[4], kin[5], kin[6], kin[7]
     gb = np.empty((nz, nt))
     gz = np.empty((nz - 1, nt))
     cb = np.empty((nz, nt))
     sq0 = np.empty((nz, nt))
     sqr = np.empty((nz, nt))
+    hdot = np.empty((nz, nt))
     kb = 12.0 * mu0 * dx
     kz = 12.0 * mu0 * dz
-    hmin = np.inf
     for i in range(nz):
         w = row_width[i]
         for j in range(nt):
-            z = zn[i, j]
-            for f in range(3):
-                if f == 2 and i == nz - 1:
-                    continue
-                zz = zf[i, j] if f == 2 else z
-                hf = clearance - (ex + sx * zz) * cos3[f, i, j] - (ey + sy * zz) * sin3[f, i, j]
-                hf += delta3[f, i, j]
-                h[f, i, j] = hf
-                hmin = min(hmin, hf)
             he = h[1, i, j]
             gb[i, j] = he * he * he * w / kb
             cb[i, j] = ubar * w * he
             if i < nz - 1:
                 hn = h[2, i, j]
                 gz[i, j] = hn * hn * hn * dx / kz
-            hdot = -(vx + wsx * z) * cos3[0, i, j] - (vy + wsy * z) * sin3[0, i, j]
+            z = zn[i, j]
+            hd = -(vx + wsx * z) * cos3[0, i, j] - (vy + wsy * z) * sin3[0, i, j]
+            hdot[i, j] = hd
             a = area[i, j]
             if inv_dt == 0.0:
-                sq0[i, j] = a * hdot
-                sqr[i, j] = a * hdot
+                sq0[i, j] = a * hd
+                sqr[i, j] = a * hd
             else:
                 hn0 = h[0, i, j]   # fill storage, see assemble.coefficients_from_film
                 rp = r_prev[i, j]
-                if hdot > 0.0:     # opening film: fill at the new time
-                    sq0[i, j] = a * (hdot + hn0 * rp * inv_dt)
-                    sqr[i, j] = a * (hdot + hn0 * inv_dt)
+                if hd > 0.0:       # opening film: fill at the new time
+                    sq0[i, j] = a * (hd + hn0 * rp * inv_dt)
+                    sqr[i, j] = a * (hd + hn0 * inv_dt)
                 else:              # closing film: fill of the step before
-                    sq0[i, j] = a * ((1.0 - rp) * hdot + hn0 * rp * inv_dt)
+                    sq0[i, j] = a * ((1.0 - rp) * hd + hn0 * rp * inv_dt)
                     sqr[i, j] = a * hn0 * inv_dt
-    return h, gb, gz, cb, sq0, sqr, hmin
+    return gb, gz, cb, sq0, sqr, hdot
 
 
 @njit(cache=True)
@@ -154,4 +240,23 @@ def resultants(area, cosb, sinb, z, p):
             out[1] -= wp * sinb[i, j]
             out[2] += wp * z[i, j] * sinb[i, j]
             out[3] -= wp * z[i, j] * cosb[i, j]
+    return out
+
+
+@njit(cache=True)
+def contact_jacobian(area, cosb, sinb, z, dpc, sens):
+    """(4, 4) derivative of the asperity resultants (Fx, Fy, Mx, My) by (ex, ey, sx, sy):
+    :func:`resultants` of ``dpc * sens[d]`` (dp_c/dh dh/dx_d) for each column d."""
+    out = np.zeros((4, 4))
+    nz, nt = dpc.shape
+    for i in range(nz):
+        for j in range(nt):
+            if dpc[i, j] == 0.0:
+                continue
+            for d in range(4):
+                wp = area[i, j] * (dpc[i, j] * sens[d, i, j])
+                out[0, d] -= wp * cosb[i, j]
+                out[1, d] -= wp * sinb[i, j]
+                out[2, d] += wp * z[i, j] * sinb[i, j]
+                out[3, d] -= wp * z[i, j] * cosb[i, j]
     return out

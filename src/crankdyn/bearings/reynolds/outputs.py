@@ -4,40 +4,40 @@ from __future__ import annotations
 
 import numpy as np
 
-from crankdyn.bearings.contact import contact_pressure
-from crankdyn.bearings.film import film_rate
 from crankdyn.bearings.reynolds import film_kernels
 from crankdyn.bearings.reynolds.assemble import residual
 from crankdyn.bearings.reynolds.grid import FREE
 from crankdyn.bearings.reynolds.solution import ReynoldsSolution
 
 
-def assemble_solution(solver, st, h, hr, coef, res) -> tuple[ReynoldsSolution, np.ndarray]:
+def assemble_solution(solver, st, films, hr, coef, res) -> tuple[ReynoldsSolution, np.ndarray]:
     """The :class:`ReynoldsSolution` of an active-set result and dp/dq (for the Jacobian).
 
     Only what a Newton iterate needs is computed here (pressure, force, moment, fill);
-    the other outputs are evaluated by :class:`_Derived` when first read.
+    the other outputs are evaluated by :class:`_Derived` when first read. ``films`` is the
+    :class:`~crankdyn.bearings.reynolds.solve.FilmFields` of the state (the asperity
+    pressure comes from there: computed once per film state).
     """
-    g, oil, brg = solver.grid, solver.oil, solver.brg
-    p, dpdq = oil.pressure(res.p + solver._q_cav)
+    g = solver.grid
+    p, dpdq = solver.oil.pressure(res.p + solver._q_cav)
     force, moment = _force(solver, p)
     force_c = np.zeros(2)
-    pc = None
-    if brg.contact is not None:
-        pc, _ = contact_pressure(brg.contact, h[0])
+    pc = films.pc
+    if films.in_contact:
         force_c, moment_c = _force(solver, pc)
         force, moment = force + force_c, moment + moment_c
     fill = 1.0 - res.r if solver.cavitation == "jfo" else np.ones_like(p)
-    for arr in (p, fill, h[0]):
+    h = films.h
+    for arr in (p, fill, h):
         arr.setflags(write=False)
-    derived = _Derived(solver, st, h[0], hr[0][0], p, res, fill, coef, pc)
+    derived = _Derived(solver, st, h, hr[0][0], p, res, fill, coef, pc)
     sol = ReynoldsSolution(
         state=st,
         cavitation=solver.cavitation,
         force=force,
         moment=moment,
         pressure=p,
-        film=h[0],
+        film=h,
         fill=fill,
         contact_force=force_c,
         iterations=res.iterations,
@@ -147,7 +147,7 @@ def _friction(solver, st, h_r, p, pshift, fill, coef, pc) -> tuple[float, float]
     return torque, float(dissipation)
 
 
-def jacobian(solver, st, h, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
+def jacobian(solver, st, films, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
     """4 x 8 derivative of (Fx, Fy, Mx, My) w.r.t. (ex, ey, sx, sy, vx, vy, wsx, wsy).
 
     Adjoint form of the perturbation solve (seed 000 eq. 15-21): with the final system
@@ -174,14 +174,12 @@ def jacobian(solver, st, h, hr, coef, res, r_prev, dt, dpdq) -> np.ndarray:
     rp = solver._zeros if r_prev is None else r_prev
     inv_dt = 0.0 if dt is None else 1.0 / dt
     sn, se, sf = solver._sens
-    hdot = film_rate(st, solver._cos[0], solver._sin[0], solver._zn) if dt else solver._zeros
+    hdot = films.hdot if dt else solver._zeros
     jac = film_kernels.adjoint_jacobian(
         lam_grid, p, res.r, rp, hdot, inv_dt, coef.gb, coef.gz, hr[1][0], hr[2][0], hr[1][1],
         hr[2][1], hr[0][1], se, sf, sn, g.row_width, g.area, ubar, coef.east_upwind,
     )
-    if solver.brg.contact is not None:
-        _, dpc = contact_pressure(solver.brg.contact, h[0])
-        cos0, sin0 = solver._cos[0], solver._sin[0]
-        for d in range(4):  # the asperity pressure moves with the film: dp_c/dh dh/dx_d
-            jac[:, d] += film_kernels.resultants(g.area, cos0, sin0, solver._zn, dpc * sn[d])
+    if films.in_contact:  # the asperity pressure moves with the film: dp_c/dh dh/dx_d
+        jac[:, :4] += film_kernels.contact_jacobian(g.area, solver._cos[0], solver._sin[0],
+                                                    solver._zn, films.dpc, sn)
     return jac

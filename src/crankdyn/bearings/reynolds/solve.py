@@ -13,20 +13,17 @@ from __future__ import annotations
 
 import math
 import weakref
+from typing import NamedTuple
 
 import numpy as np
 
-from crankdyn.bearings.contact import regularised_film
-from crankdyn.bearings.film import film, film_rate, film_sensitivities
+from crankdyn.bearings.contact import contact_parameters
+from crankdyn.bearings.film import film_sensitivities
 from crankdyn.bearings.geometry import JournalBearing
 from crankdyn.bearings.kinematics import JournalState
 from crankdyn.bearings.reynolds import cavitation as cav_models
 from crankdyn.bearings.reynolds import film_kernels
-from crankdyn.bearings.reynolds.assemble import (
-    Coefficients,
-    build_band_map,
-    coefficients_from_film,
-)
+from crankdyn.bearings.reynolds.assemble import Coefficients, build_band_map
 from crankdyn.bearings.reynolds.grid import AMBIENT, FREE, build_grid
 from crankdyn.bearings.reynolds.outputs import assemble_solution, jacobian
 from crankdyn.bearings.reynolds.solution import ReynoldsSolution
@@ -34,6 +31,21 @@ from crankdyn.bearings.viscosity import Oil
 from crankdyn.errors import BearingError, SolverError
 
 CAVITATION_MODELS = ("jfo", "reynolds", "half-sommerfeld")
+
+
+class FilmFields(NamedTuple):
+    """Nodal fields of one film state besides the FV coefficients (:meth:`Solver._film_state`).
+
+    ``h`` the raw film [m], ``hdot`` its rate [m/s]; with a contact model the asperity
+    pressure ``pc`` [Pa] and ``dpc`` = dp_c/dh [Pa/m] (None without one) and whether any
+    node carries asperity pressure (``in_contact``).
+    """
+
+    h: np.ndarray
+    hdot: np.ndarray
+    pc: np.ndarray | None
+    dpc: np.ndarray | None
+    in_contact: bool
 
 
 class Solver:
@@ -96,6 +108,7 @@ class Solver:
             film_sensitivities(self._bf, self._zf),
         )
         self._stacked = _stack_faces(self)
+        self._contact = None if brg.contact is None else contact_parameters(brg.contact)
         self._free = np.zeros((g.nz, g.ntheta), dtype=bool)  # interior, not Dirichlet
         self._free[1:-1] = g.kind[1:-1] == FREE
         self._free.setflags(write=False)
@@ -109,74 +122,57 @@ class Solver:
         self._recent: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
     # ------------------------------------------------------------------ films
-    def _films(self, st: JournalState):
+    def _film_error(self, st: JournalState, hmin: float) -> Exception:
+        """The error of a film the solver cannot use: the journal touches the shell (no
+        contact model, raw film ``hmin`` <= 0) or the regularised film underflows."""
         c = self.brg.clearance
-        cs, sn, dl = self._cos, self._sin, self._delta_faces
-        h = (
-            film(c, st, cs[0], sn[0], self._zn, dl[0]),
-            film(c, st, cs[1], sn[1], self._zn, dl[1]),
-            film(c, st, cs[2], sn[2], self._zf, dl[2]),
-        )
         if self.brg.contact is None:
-            hmin = min(float(x.min()) for x in h)
-            if hmin <= 0.0:
-                raise BearingError(
-                    f"{self.brg.name}.state",
-                    f"journal touches the shell (min film {hmin:.3e} m <= 0, eccentricity "
-                    f"{st.eccentricity:.4e} m vs clearance {c:.4e} m); give the bearing a "
-                    "contact model (GreenwoodTripp) to allow contact",
-                )
-            return h, self._unregularised(h)
-        hr = tuple(regularised_film(self.brg.contact, x) for x in h)
-        if not all(np.all(x[0] > 0.0) and np.all(np.isfinite(x[0])) for x in hr):
-            # (h + sqrt(h^2 + 4 h0^2)) / 2 rounds to 0 once |h| > ~1e8 h0: a state metres
-            # outside the clearance (a diverging Newton iterate); no film conductance left
-            raise SolverError(
-                f"{self.brg.name}: regularised film underflows (eccentricity "
-                f"{st.eccentricity:.4e} m vs clearance {c:.4e} m): state far outside the "
-                "clearance",
-                bearing=self.brg.name,
-                residual=float(st.eccentricity / c),
+            return BearingError(
+                f"{self.brg.name}.state",
+                f"journal touches the shell (min film {hmin:.3e} m <= 0, eccentricity "
+                f"{st.eccentricity:.4e} m vs clearance {c:.4e} m); give the bearing a "
+                "contact model (GreenwoodTripp) to allow contact",
             )
-        return h, hr
+        # (h + sqrt(h^2 + 4 h0^2)) / 2 rounds to 0 once |h| > ~1e8 h0: a state metres
+        # outside the clearance (a diverging Newton iterate); no film conductance left
+        return SolverError(
+            f"{self.brg.name}: regularised film underflows (eccentricity "
+            f"{st.eccentricity:.4e} m vs clearance {c:.4e} m): state far outside the "
+            "clearance",
+            bearing=self.brg.name,
+            residual=float(st.eccentricity / c),
+        )
 
     def _film_state(self, st, r_prev, dt):
-        """Films (raw, regularised with d/dh) and FV coefficients at ``st``."""
-        if self.brg.contact is not None:
-            h, hr = self._films(st)
-            return h, hr, self._coefficients(st, hr, r_prev, dt)
-        g, c = self.grid, self.brg.clearance
+        """Films, regularised films (node, east, north; each with d h_r / d h) and FV
+        coefficients at ``st`` in one numba pass (:mod:`.film_kernels`)."""
+        g = self.grid
         cos3, sin3, zf, delta3 = self._stacked
         kin = (st.ex, st.ey, st.sx, st.sy, st.vx, st.vy, st.wsx, st.wsy)
         rp = self._zeros if r_prev is None else r_prev
         inv_dt = 0.0 if dt is None else 1.0 / dt
         ubar = self._ubar(st)
-        hh, gb, gz, cb, sq0, sqr, hmin = film_kernels.film_coefficients(
-            c, kin, cos3, sin3, self._zn, zf, delta3, g.row_width, g.dx, g.dz,
-            self.oil.viscosity, ubar, g.area, rp, inv_dt,
-        )
-        if not hmin > 0.0:
-            self._films(st)  # raises the touching-shell error
-        h = (hh[0], hh[1], hh[2, :-1])
-        coef = Coefficients(gb, gz, cb, sq0, sqr, ubar >= 0.0)
-        return h, self._unregularised(h), coef
-
-    def _unregularised(self, h):
-        """Films (node, east, north) as the solver sees them without a contact model, each
-        with its derivative d h_r / d h = 1."""
-        one, one_f = self._unit
-        return (h[0], one), (h[1], one), (h[2], one_f)
+        args = (self.brg.clearance, kin, cos3, sin3, self._zn, zf, delta3, g.row_width, g.dx,
+                g.dz, self.oil.viscosity, ubar, g.area, rp, inv_dt)
+        if self._contact is None:
+            hh, gb, gz, cb, sq0, sqr, hdot, hmin = film_kernels.film_coefficients(*args)
+            if not hmin > 0.0:
+                raise self._film_error(st, float(hmin))
+            one, one_f = self._unit
+            hr = ((hh[0], one), (hh[1], one), (hh[2, :-1], one_f))
+            films = FilmFields(hh[0], hdot, None, None, False)
+        else:
+            (hh, h_r, dh_r, gb, gz, cb, sq0, sqr, hdot, pc, dpc, ok,
+             n_contact) = film_kernels.film_coefficients_contact(*args, self._contact)
+            if not ok:
+                raise self._film_error(st, 0.0)
+            hr = ((h_r[0], dh_r[0]), (h_r[1], dh_r[1]), (h_r[2, :-1], dh_r[2, :-1]))
+            films = FilmFields(hh, hdot, pc, dpc, n_contact > 0)
+        return films, hr, Coefficients(gb, gz, cb, sq0, sqr, ubar >= 0.0)
 
     def _ubar(self, st: JournalState) -> float:
         """Mean surface speed Ubar = R (w_journal + w_shell) / 2 [m/s]."""
         return 0.5 * self.brg.radius * (st.omega_journal + st.omega_shell)
-
-    def _coefficients(self, st, hr, r_prev, dt):
-        ubar = self._ubar(st)
-        hdot = film_rate(st, self._cos[0], self._sin[0], self._zn)
-        return coefficients_from_film(
-            self.grid, self.oil.viscosity, ubar, hr[0][0], hr[1][0], hr[2][0], hdot, r_prev, dt
-        )
 
     # ------------------------------------------------------------------ solve
     def solve(
@@ -230,11 +226,11 @@ class Solver:
             cav0 = self._recent.get(previous, previous.cavitated_nodes)
         if fixed_set and cav0 is None:
             raise BearingError("fixed_set", "needs a guess or previous solution to hold its set")
-        h, hr, coef, res = self._active(st, cav0, r_prev, dt, bool(fixed_set))
+        films, hr, coef, res = self._active(st, cav0, r_prev, dt, bool(fixed_set))
         if previous is not None and not fixed_set:
             self._recent[previous] = res.cav
-        sol, dpdq = assemble_solution(self, st, h, hr, coef, res)
-        return sol, (h, hr, coef, res, r_prev, dt, dpdq)
+        sol, dpdq = assemble_solution(self, st, films, hr, coef, res)
+        return sol, (films, hr, coef, res, r_prev, dt, dpdq)
 
     def _active(self, st, cav0, r_prev, dt, fixed_set=False):
         """Films, coefficients and converged active-set result at ``st``.
@@ -243,7 +239,7 @@ class Solver:
         each direction (recursively) and injected here: each active-set iteration moves a
         free boundary by about one node, so the cascade needs only a few fine iterations.
         """
-        h, hr, coef = self._film_state(st, r_prev, dt)
+        films, hr, coef = self._film_state(st, r_prev, dt)
         if cav0 is None and self.cavitation != "half-sommerfeld" and r_prev is None:
             coarse = self._coarse_solver()
             if coarse is not None:
@@ -258,7 +254,7 @@ class Solver:
             res = cav_models.swift_stieber(coef, self.bands, self._p_fixed, cav0, fixed_set)
         else:
             res = cav_models.half_sommerfeld(coef, self.bands, self._p_fixed)
-        return h, hr, coef, res
+        return films, hr, coef, res
 
     def _coarse_solver(self) -> Solver | None:
         """Solver on the grid coarser by two each way (built on first use), or None."""
@@ -305,8 +301,9 @@ class Solver:
         ``fixed_set=True`` (see :meth:`solve`) the force and its exact Jacobian are those of
         the held set, with one factorisation.
         """
-        sol, (h, hr, coef, res, r_prev, dt, dpdq) = self._solve(st, previous, dt, guess, fixed_set)
-        jac = jacobian(self, st, h, hr, coef, res, r_prev, dt, dpdq)
+        sol, (films, hr, coef, res, r_prev, dt, dpdq) = self._solve(st, previous, dt, guess,
+                                                                    fixed_set)
+        jac = jacobian(self, st, films, hr, coef, res, r_prev, dt, dpdq)
         return sol.generalized_force, jac, sol
 
 
