@@ -13,9 +13,13 @@
   ``P r = 0`` and the balance ``R(P, r) = 0`` on every free node. One unknown per node
   (P on the full-film set, r elsewhere) makes it a piecewise-linear system solved by the
   semi-smooth Newton / active-set iteration: nodes with P < 0 cavitate, cavitated nodes with
-  r < 0 (theta > 1) refill. Each iteration is one banded LU: without pivoting (numba,
+  r < 0 (theta > 1) refill. The first iteration is one banded LU: without pivoting (numba,
   :mod:`crankdyn.bearings.reynolds.kernels`) where every pivot passes a threshold test
   (every transient step, whose fill columns are diagonally dominant), else LAPACK gbtrf.
+  A set change replaces only the columns of the nodes that change, so a later iteration
+  whose set differs from the factorised one at a few nodes is solved by a Woodbury update
+  of that LU (:mod:`crankdyn.bearings.reynolds.lowrank`; refactorised past a cap or where
+  the update would lose accuracy).
 
 All three return the factorisation of the final system, so the perturbation pressures of
 the linearisation (seed 000 eq. 15-21: same fluidity matrix, new right-hand sides) cost one
@@ -29,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
-from crankdyn.bearings.reynolds import kernels
+from crankdyn.bearings.reynolds import kernels, lowrank
 from crankdyn.bearings.reynolds.assemble import (
     BandMap,
     Coefficients,
@@ -71,6 +75,14 @@ class Factorisation:
         if self.kind == "lu":
             return kernels.lu_solve_transpose(self.factor, self.k, b)
         b[:] = self._solve_lapack(b.T, True).T
+        return b
+
+    def solve_rows(self, b: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Solve A x = b in place for right-hand sides b (m, n), one per row, banded order;
+        ``start[q]`` is the first nonzero of ``b[q]`` (used by the band LU)."""
+        if self.kind == "lu":
+            return kernels.lu_solve_rows(self.factor, self.k, b, start)
+        b[:] = self._solve_lapack(b.T, False).T
         return b
 
     def _solve_lapack(self, b: np.ndarray, transpose: bool) -> np.ndarray:
@@ -184,9 +196,14 @@ def swift_stieber(
 def jfo(coef, bm, p_fixed, cav0: np.ndarray | None, fixed_set: bool = False) -> ActiveSetResult:
     """Semi-smooth Newton / active set for the mass-conserving JFO complementarity system.
 
-    One banded LU per iteration (:func:`_jfo_factor`); warm-started from ``cav0`` the set of
-    a nearby state converges in one or two iterations. With ``fixed_set`` (and ``cav0``)
-    the set is held: one linear solve, its violations of complementarity counted.
+    The first iteration factorises the matrix (:func:`_jfo_factor`); a later one whose set
+    differs from the factorised one at no more than ``lowrank.MAX_RANK`` nodes is solved
+    by a low-rank update of that factorisation (:func:`lowrank.update`, which refuses an
+    update that would lose accuracy; then the new set is factorised; after
+    ``lowrank.UPDATED_ITERATIONS`` iterations every one is factorised). Warm-started from
+    ``cav0`` the set of a nearby state converges in one or two iterations. With
+    ``fixed_set`` (and ``cav0``) the set is held: one linear solve, its violations of
+    complementarity counted. The result's factorisation is that of the final set's matrix.
     """
     rhs_g, diag, sigma, cav_diag, cav_link, degenerate, bad = kernels.jfo_setup(
         coef.gb, coef.gz, coef.cb, coef.squeeze0, coef.squeeze_r, p_fixed, bm.fixed_grid,
@@ -199,37 +216,45 @@ def jfo(coef, bm, p_fixed, cav0: np.ndarray | None, fixed_set: bool = False) -> 
             residual=float(bad),
         )
     i, j = bm.node_i, bm.node_j
+    fields = lowrank.JfoFields(bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_diag,
+                               cav_link, coef.east_upwind, bm.k, bm.n)
     rhs = kernels.grid_to_band(rhs_g, bm.position, bm.n)
     cav_g = np.zeros(p_fixed.shape, dtype=bool)
     if cav0 is not None:
         cav_g[i, j] = cav0 & ~bm.fixed
+    low, u_sol = _jfo_factor(fields, bm.pos, cav_g, rhs)
     for it in range(1, MAX_ITERATIONS + 1):
-        fac, u_sol = _jfo_factor(bm, coef, diag, cav_g, cav_diag, cav_link, rhs)
         new, changed = kernels.jfo_new_set(u_sol, cav_g, bm.fixed_grid, bm.position)
         if fixed_set or changed == 0:
             p, r = kernels.jfo_fields(u_sol, cav_g, bm.fixed_grid, bm.position, sigma,
                                       degenerate, p_fixed)
-            return ActiveSetResult(p, r, cav_g[i, j], it, fac, sigma[i, j],
+            return ActiveSetResult(p, r, cav_g[i, j], it, low.final(), sigma[i, j],
                                    violations=changed, cav_grid=cav_g, next_cav=new[i, j])
         cav_g = new
+        cap = lowrank.MAX_RANK if it < lowrank.UPDATED_ITERATIONS else 0
+        step = lowrank.update(low, cav_g, fields, rhs, cap)
+        low, u_sol = _jfo_factor(fields, bm.pos, cav_g, rhs) if step is None else step
     raise SolverError("JFO active set did not converge", residual=float(cav_g.sum()))
 
 
-def _jfo_factor(bm: BandMap, coef: Coefficients, diag, cav_g, cav_diag, cav_link, rhs):
-    """LU of the JFO matrix and the solution for ``rhs`` (banded order): no-pivot band LU
-    (forward substitution in the same sweep), or LAPACK gbtrf (partial pivoting) where a
-    pivot fails the threshold test of :func:`kernels.lu_factor`."""
-    args = (bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_g, cav_diag, cav_link,
-            coef.east_upwind, bm.k, bm.n)
+def _jfo_factor(fields: lowrank.JfoFields, pos: np.ndarray, cav_g: np.ndarray, rhs: np.ndarray):
+    """LU of the JFO matrix at the set ``cav_g`` (as a rank-0 update) and the solution for
+    ``rhs`` (banded order): no-pivot band LU (forward substitution in the same sweep), or
+    LAPACK gbtrf (partial pivoting) where a pivot fails the threshold test of
+    :func:`kernels.lu_factor`."""
+    k = fields.k
+    args = fields.assembly_args(cav_g)
     band = kernels.assemble_jfo(*args)
     u = rhs.copy()
-    if kernels.lu_factor(band, bm.k, u) < 0:
-        fac = Factorisation("lu", band, None, bm.k, bm.pos)
-        return fac, kernels.lu_back_substitute(band, bm.k, u)
+    if kernels.lu_factor(band, k, u) < 0:
+        fac = Factorisation("lu", band, None, k, pos)
+        u = kernels.lu_back_substitute(band, k, u)
+        return lowrank.at_base(fac, cav_g, u), u
     band = kernels.assemble_jfo(*args)  # lu_factor overwrote the first one
-    ab = kernels.to_gbtrf(band, bm.k).T
-    lu, piv, info = lapack.dgbtrf(ab, bm.k, bm.k, overwrite_ab=1)
+    ab = kernels.to_gbtrf(band, k).T
+    lu, piv, info = lapack.dgbtrf(ab, k, k, overwrite_ab=1)
     if info != 0:
         raise SolverError(f"JFO system singular (LAPACK gbtrf info {info})")
-    fac = Factorisation("gen", lu, piv, bm.k, bm.pos)
-    return fac, fac.solve_banded(rhs)
+    fac = Factorisation("gen", lu, piv, k, pos)
+    u = fac.solve_banded(rhs)
+    return lowrank.at_base(fac, cav_g, u), u

@@ -144,17 +144,18 @@ def lu_factor(band, k, rhs=None):
         width = ((last - p + PAD - 1) // PAD) * PAD
         for t in range(width):
             pivot_row[t] = flat[pp + 1 + t]
+        bp = rhs[p] if rhs is not None else 0.0
         for r in range(p + 1, last + 1):
             o = r * w + p - r + k
+            if flat[o] == 0.0:  # zero multiplier (1/4..1/2 of them, fill columns): no work
+                continue
             lval = flat[o] * inv
             flat[o] = lval
+            if rhs is not None:
+                rhs[r] -= lval * bp
             seg = flat[o + 1 : o + 1 + width]  # unconditional: a branch here stops SIMD
             for t in range(width):
                 seg[t] -= lval * pivot_row[t]
-        if rhs is not None:
-            bp = rhs[p]
-            for r in range(p + 1, last + 1):
-                rhs[r] -= flat[r * w + p - r + k] * bp
     return -1
 
 
@@ -217,6 +218,42 @@ def lu_solve_transpose(band, k, b):
             row = b[q, r0:c]
             for t in range(c - r0):
                 row[t] -= seg[t] * xq
+    return b
+
+
+@njit(cache=True, fastmath=True)
+def lu_solve_rows(band, k, b, start):
+    """Solve (L U) x = b in place for right-hand sides b (m, n), one per row.
+
+    ``start[q]`` is the first nonzero of ``b[q]`` (the forward substitution begins there).
+    All right-hand sides advance together, so each row of the factor is read once."""
+    n, w = band.shape
+    flat = band.reshape(n * w)
+    nrhs = b.shape[0]
+    first = n
+    for q in range(nrhs):
+        first = min(first, start[q])
+    for r in range(first, n):  # L y = b
+        c0 = max(r - k, 0)
+        seg = flat[r * w + k - r + c0 : r * w + k]
+        for q in range(nrhs):
+            if r <= start[q]:
+                continue
+            bb = b[q, c0:r]
+            s = 0.0
+            for t in range(r - c0):
+                s += seg[t] * bb[t]
+            b[q, r] -= s
+    for r in range(n - 1, -1, -1):  # U x = y
+        m = min(r + k, n - 1) - r
+        seg = flat[r * w + k + 1 : r * w + k + 1 + m]
+        inv = 1.0 / flat[r * w + k]
+        for q in range(nrhs):
+            bb = b[q, r + 1 : r + 1 + m]
+            s = 0.0
+            for t in range(m):
+                s += seg[t] * bb[t]
+            b[q, r] = (b[q, r] - s) * inv
     return b
 
 
