@@ -262,22 +262,36 @@ class CoupledSystem:
     # ---- equations -----------------------------------------------------------------------
     def forces(self, t: float, x: np.ndarray, xd: np.ndarray):
         """``g(t, x, x')`` and its Jacobians for :mod:`crankdyn.system.newmark`."""
+        return self._equations(t, x, xd, oil=True)
+
+    def explicit_forces(self, t: float, x: np.ndarray, xd: np.ndarray) -> np.ndarray:
+        """``g`` without the oil forces (no bearing solve): its explicit time dependence
+        (loads, block ``k(theta)``, misboring) for the linearly implicit predictor of
+        :mod:`crankdyn.system.newmark_predictor`."""
+        return self._equations(t, x, xd, oil=False)[0]
+
+    def _equations(self, t: float, x: np.ndarray, xd: np.ndarray, oil: bool):
         nq = self.n_q
         theta = self.theta0 + self.omega * t
         K, C, P = (np.asarray(self.stiffness), np.asarray(self.damping), np.asarray(self.points))
         q, qd = x[:nq], xd[:nq]
         f_ext = self.load_scale * np.asarray(self.load(theta), float)
         e, ed = self.eccentricity(t, x, xd)
-        p, dpe, dpd, _ = self._oil(theta, e, ed)
+        if oil:
+            p, dpe, dpd, _ = self._oil(theta, e, ed)
+        else:                                        # explicit part only: g, no Jacobians
+            p = dpe = dpd = np.zeros(e.shape)
         if self.block.rigid:                                          # eq. (29), e from (30)
             g = C @ qd + K @ q - f_ext - P.T @ p
-            return g, K - P.T @ dpe @ P, C - P.T @ dpd @ P
+            return (g, K - P.T @ dpe @ P, C - P.T @ dpd @ P) if oil else (g, None, None)
         Kb, Cb = self.block.rotating_matrices(theta, self.omega, self.beta)   # eq. (25)
         off, off_rate = self._offsets(theta)
         u_rb = off + P @ q - e                                        # eq. (31)
         f_b = Kb @ u_rb + Cb @ (off_rate + P @ qd - ed)               # eq. (24)
         g = np.concatenate([C @ qd + K @ q - f_ext + P.T @ f_b,       # eq. (29), (32)-(34b)
                             f_b + p])                                 # steps 5-6: F^b = -p
+        if not oil:
+            return g, None, None
         Ku = np.block([[K + P.T @ Kb @ P, -P.T @ Kb], [Kb @ P, dpe - Kb]])
         Cu = np.block([[C + P.T @ Cb @ P, -P.T @ Cb], [Cb @ P, dpd - Cb]])
         return g, Ku, Cu

@@ -25,15 +25,33 @@ contain NaN.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg as sla
 
-from crankdyn.errors import ConfigError, CrankdynError, SolverError
+from crankdyn.errors import ConfigError, SolverError
+from crankdyn.system.newmark_newton import (
+    INCREMENT_GUARD,
+    LOCAL_MIN_RESIDUAL,
+    StepFailed,
+    converged,
+    damped_trial,
+    evaluate,
+    local_corrections,
+    massless_groups,
+    newton_matrix,
+    residual_function,
+)
+from crankdyn.system.newmark_predictor import (
+    PREDICTORS,
+    Linearisation,
+    linear_start,
+    linearise,
+    step_kinematics,
+)
 
 
 @runtime_checkable
@@ -43,8 +61,10 @@ class DynamicSystem(Protocol):
     Optional methods, used when present: ``begin_step(t, u, v, h) -> DynamicSystem`` (the
     system for a step of size ``h`` from the converged state ``(t, u, v)``, with parameters
     lagged from that state, e.g. CRANKSYM's block stiffness at the previous reaction or a
-    film's previous fill), ``angle(t) -> float`` (crank angle [deg] for messages) and
-    ``locate(r) -> int | None`` (the bearing owning the largest residual entry).
+    film's previous fill), ``angle(t) -> float`` (crank angle [deg] for messages),
+    ``locate(r) -> int | None`` (the bearing owning the largest residual entry) and
+    ``explicit_forces(t, u, v) -> g_cheap`` (the part of ``g`` that needs no expensive
+    solve, e.g. all but the oil forces; the linear predictor differences it exactly).
     """
 
     mass_matrix: np.ndarray
@@ -77,6 +97,21 @@ class NewmarkOptions:
     gamma, beta
         Newmark parameters; default the HHT values ``1/2 - alpha`` and
         ``(1 - alpha)^2 / 4`` (``gamma > 1/2`` with ``alpha = 0`` damps but is first order).
+    predictor
+        Start iterate of each step's Newton loop: ``"newmark"`` (``u + h v + h^2 a / 2``)
+        or ``"linear"`` (one linearly implicit step with the last converged tangent and the
+        explicit force rate, :mod:`crankdyn.system.newmark_predictor`).
+    increment_test
+        Measure the ``utol`` test on the *next* Newton increment (solved with the current
+        iterate's tangent, which the next iteration needs anyway: the current iterate's
+        error estimate) instead of the last one, for a residual within ``10 rtol``
+        (``newmark_newton.INCREMENT_GUARD``). Saves the last iteration where that one only
+        polishes round-off; accepted residuals reach ``10 rtol``.
+    local_film_steps
+        Before each Newton step, up to 3 Newton steps on the one group of massless
+        unknowns (e.g. one bearing's eccentricities) that holds > 80 % of ``||r||^2`` while
+        the residual exceeds 1e-3 (:func:`~crankdyn.system.newmark_newton.local_corrections`):
+        cheap where the system memoises its bearings' solves.
     """
 
     alpha: float = 0.0
@@ -87,8 +122,14 @@ class NewmarkOptions:
     gamma: float | None = None
     beta: float | None = None
     reuse_jacobian: bool = False
+    predictor: str = "newmark"
+    increment_test: bool = False
+    local_film_steps: bool = False
 
     def __post_init__(self) -> None:
+        if self.predictor not in PREDICTORS:
+            raise ConfigError("solver.predictor", f"must be one of {PREDICTORS}, "
+                              f"got {self.predictor!r}")
         if not -1.0 / 3.0 <= self.alpha <= 0.0:
             raise ConfigError("solver.alpha", f"must be in [-1/3, 0], got {self.alpha}")
         if self.rtol <= 0 or self.utol <= 0:
@@ -115,6 +156,7 @@ class State:
     g: np.ndarray
     u_prev: np.ndarray | None = None  # displacements one step back (BDF2 of massless rows)
     h_prev: float | None = None       # size of the step that led here
+    linearisation: Linearisation | None = None   # tangent, force rate; None on yielded steps
 
 
 @dataclass(frozen=True)
@@ -140,27 +182,10 @@ class Step:
         return self.state.t
 
 
-class _StepFailed(Exception):
-    def __init__(self, reason: str, residual: float | None, r: np.ndarray | None) -> None:
-        super().__init__(reason)
-        self.reason, self.residual, self.r = reason, residual, r
-
-
 def _frozen(x: np.ndarray) -> np.ndarray:
     y = np.array(x, dtype=float)
     y.setflags(write=False)
     return y
-
-
-def _evaluate(system: DynamicSystem, t: float, u: np.ndarray, v: np.ndarray):
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):   # non-finite is checked below
-            g, Ku, Cv = system.forces(t, u, v)
-    except CrankdynError as exc:
-        raise _StepFailed(f"force evaluation failed: {exc}", None, None) from exc
-    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(Ku)) and np.all(np.isfinite(Cv))):
-        raise _StepFailed("non-finite forces", None, None)
-    return np.asarray(g, float), np.asarray(Ku, float), np.asarray(Cv, float)
 
 
 def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarray) -> State:
@@ -174,8 +199,8 @@ def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarr
     M = np.asarray(system.mass_matrix, dtype=float)
     u0, v0 = np.asarray(u0, float), np.asarray(v0, float)
     try:
-        g = _evaluate(system, t0, u0, v0)[0]
-    except _StepFailed as exc:
+        g, Ku, Cv = evaluate(system, t0, u0, v0)
+    except StepFailed as exc:
         raise SolverError(f"initial state: {exc.reason}", angle=_angle(system, t0)) from exc
     massive = np.flatnonzero(np.any(M != 0.0, axis=1))
     a0 = np.zeros_like(u0)
@@ -187,7 +212,8 @@ def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarr
             raise SolverError("singular mass matrix", angle=_angle(system, t0)) from exc
         if not np.all(np.isfinite(a0)):
             raise SolverError("singular mass matrix", angle=_angle(system, t0))
-    return State(t=float(t0), u=_frozen(u0), v=_frozen(v0), a=_frozen(a0), g=_frozen(g))
+    return State(t=float(t0), u=_frozen(u0), v=_frozen(v0), a=_frozen(a0), g=_frozen(g),
+                 linearisation=Linearisation(K=_frozen(Ku), C=_frozen(Cv)))  # rate unknown
 
 
 def _angle(system: DynamicSystem, t: float) -> float | None:
@@ -195,147 +221,89 @@ def _angle(system: DynamicSystem, t: float) -> float | None:
     return float(fn(t)) if fn is not None else None
 
 
-def _factor(J: np.ndarray, rel: float, r: np.ndarray):
-    d = np.sqrt(np.abs(np.diag(J)))
-    J = np.where(np.abs(J) < 1e-15 * np.outer(d, d), 0.0, J)  # round-off breeds subnormals
-    try:
-        with warnings.catch_warnings():   # an exactly singular pivot is checked just below
-            warnings.simplefilter("ignore", sla.LinAlgWarning)
-            lu = sla.lu_factor(J, check_finite=True)
-    except (sla.LinAlgError, ValueError) as exc:
-        raise _StepFailed("singular Newton matrix", rel, r) from exc
-    if not np.all(np.isfinite(lu[0])) or np.any(np.diag(lu[0]) == 0.0):
-        raise _StepFailed("singular Newton matrix", rel, r)
-    return lu
+def _start(residual, system, s: State, h: float, opt: NewmarkOptions, M, c_a, c_v,
+           a_hist, v_hist, u_newmark):
+    """The start iterate, its residual evaluation and the fallback start: the linearly
+    implicit one where asked and available, with the Newmark predictor as fallback (taken
+    at once where the linear one fails to evaluate); else the Newmark one and None."""
+    if opt.predictor == "linear":
+        u = linear_start(system, s, h, opt.alpha, M, c_a, c_v, a_hist, v_hist)
+        if u is not None:
+            try:
+                return u, residual(u), u_newmark
+            except StepFailed:
+                pass
+    return u_newmark, residual(u_newmark), None
 
 
-def _velocity_rule(s: State, h: float, gamma: float, beta: float,
-                   massless: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per-row ``c_v``, ``v_hist`` with ``v_{n+1} = c_v (u_{n+1} - u_n) + v_hist``.
-
-    Rows with mass: Newmark, ``c_v = gamma / (beta h)``. Massless rows (block and film
-    unknowns: a first-order, damper-like subsystem) would ring under Newmark's velocity
-    update (amplification -(1 - gamma/beta) ~ -1 per step: the velocity alternates in sign and
-    the film's squeeze term with it), so they take the L-stable, second-order variable-step
-    BDF2 derivative ``v = [(1+2w)/(1+w) u_{n+1} - (1+w) u_n + w^2/(1+w) u_{n-1}] / h``,
-    ``w = h / h_{n-1}`` (backward Euler on a first step without history).
-    """
-    c_v = np.full(s.u.shape, gamma / (beta * h))
-    v_hist = s.v * (1.0 - gamma / beta) + h * s.a * (1.0 - 0.5 * gamma / beta)
-    if not massless.any():
-        return c_v, v_hist
-    if s.u_prev is None or not s.h_prev:
-        c_v[massless], v_hist[massless] = 1.0 / h, 0.0
-        return c_v, v_hist
-    w = h / s.h_prev
-    c_v[massless] = (1.0 + 2.0 * w) / ((1.0 + w) * h)
-    v_hist[massless] = (w * w / ((1.0 + w) * h)) * (s.u_prev - s.u)[massless]
-    return c_v, v_hist
-
-
-def _step_kinematics(s: State, h: float, opt: NewmarkOptions, massless: np.ndarray):
-    """``u_{n+1} -> (a, v)`` of one step: Newmark on rows with mass, BDF2 on massless rows
-    (:func:`_velocity_rule`; their acceleration is 0), and the predictor."""
-    c_a = 1.0 / (opt.beta * h * h)
-    c_v, v_hist = _velocity_rule(s, h, opt.gamma, opt.beta, massless)
-    a_hist = -s.v / (opt.beta * h) - (0.5 / opt.beta - 1.0) * s.a
-    a_hist[massless] = 0.0
-
-    def kinematics(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        du = u - s.u
-        return np.where(massless, 0.0, c_a * du) + a_hist, c_v * du + v_hist
-
-    predictor = s.u + h * s.v + np.where(massless, 0.0, 0.5 * h * h * s.a)
-    return kinematics, c_a, c_v, predictor
-
-
-def _converged(rel: float, it: int, last_du: float, u: np.ndarray, u_scale: float,
-               opt: NewmarkOptions) -> bool:
-    """Residual below ``rtol``, or (after an update) the increment at round-off or below
-    ``utol`` of the step's motion with the residual within ``1e3 rtol``."""
-    if rel <= opt.rtol:
-        return True
-    if it == 0:
-        return False
-    at_round_off = last_du <= 64 * np.finfo(float).eps * (np.linalg.norm(u) + 1e-300)
-    return at_round_off or (last_du <= opt.utol * u_scale and rel <= 1e3 * opt.rtol)
-
-
-def _damped_trial(residual, u: np.ndarray, du: np.ndarray, rel: float, fresh: bool):
-    """The increment and its trial evaluation, halved (up to 6 times) while the forces
-    cannot be evaluated or, with a fresh tangent, the residual grows more than 4x."""
-    for k in range(6):
-        step = du * 0.5**k
-        try:
-            trial = residual(u + step)
-        except _StepFailed:
-            trial = None
-        if trial is not None and (trial[-1] <= 4.0 * rel or not fresh):
-            break
-    if trial is None:
-        raise _StepFailed("forces fail along the Newton increment", rel, None)
-    return step, trial          # the increment the trial was evaluated at
+def _accepted(system: DynamicSystem, s: State, t1: float, u, v, a, g, Ku, Cv,
+              opt: NewmarkOptions) -> State:
+    """The converged state (with its linearisation for the linear predictor)."""
+    lin = linearise(system, s, t1, u, v, g, Ku, Cv) if opt.predictor == "linear" else None
+    return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g), u_prev=s.u,
+                 h_prev=t1 - s.t, linearisation=lin)
 
 
 def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
               cache: dict | None = None) -> tuple[State, int, float]:
     """One HHT/Newmark step of size ``h`` from ``s``; Newton on ``u_{n+1}``.
 
-    Full Newton (the tangent refactorised at every iterate); with ``cache``
-    (``options.reuse_jacobian``) the factorised Newton matrix of an earlier step of the same
-    size is tried first and refreshed when the residual contracts by less than 0.3 per
-    iteration (modified Newton). A trial iterate whose forces cannot be evaluated is pulled
-    back by halving the increment (:func:`_damped_trial`). A system with ``settled`` (film
-    bearings holding a cavitation set) must also report its state settled.
+    Full Newton; with ``cache`` (``reuse_jacobian``) an earlier step's factorised matrix is
+    tried first and refreshed when the residual contracts by less than 0.3 (modified
+    Newton). Trial iterates whose forces fail are pulled back (:func:`damped_trial`). A
+    system with ``settled`` must report its state settled. ``predictor``,
+    ``increment_test``, ``local_film_steps``: :class:`NewmarkOptions`.
     """
     M = np.asarray(system.mass_matrix, float)
-    al = opt.alpha
-    massless = ~np.any(M != 0.0, axis=1)
-    kinematics, c_a, c_v, u = _step_kinematics(s, h, opt, massless)
-    t1 = s.t + h
+    al, t1, massless = opt.alpha, s.t + h, ~np.any(M != 0.0, axis=1)
+    kinematics, c_a, c_v, u, a_hist, v_hist = step_kinematics(s, h, opt, massless)
     u_step = np.linalg.norm(h * s.v) + np.linalg.norm(0.5 * h * h * s.a)
-
-    def residual(u):
-        a, v = kinematics(u)
-        g, Ku, Cv = _evaluate(system, t1, u, v)
-        with np.errstate(over="ignore", invalid="ignore"):
-            r = M @ a + (1.0 + al) * g - al * s.g   # HHT-alpha
-            scale = np.linalg.norm(M @ a) + np.linalg.norm(g) + np.linalg.norm(s.g) + 1e-30
-            rel = float(np.linalg.norm(r) / scale)
-        if not np.isfinite(rel):
-            raise _StepFailed("non-finite residual", None, None)
-        return a, v, g, Ku, Cv, r, rel
-
-    a, v, g, Ku, Cv, r, rel = residual(u)
+    residual = residual_function(system, s, t1, M, al, kinematics)
+    u, (a, v, g, Ku, Cv, r, rel), fallback = _start(residual, system, s, h, opt, M, c_a,
+                                                    c_v, a_hist, v_hist, u)
     lu = cache["lu"] if cache and abs(cache["h"] - h) <= 1e-9 * h else None
     fresh, last_du = lu is None, np.inf
     settled = getattr(system, "settled", None)
+    groups = massless_groups(Ku, Cv, massless) if opt.local_film_steps else []
     for it in range(opt.max_iter + 1):
-        u_scale = max(np.linalg.norm(u - s.u), u_step, 1e-300)
-        if _converged(rel, it, last_du, u, u_scale, opt) and (
+        if groups and rel > LOCAL_MIN_RESIDUAL:
+            u1, res1 = local_corrections(residual, u, (a, v, g, Ku, Cv, r, rel), groups,
+                                         c_v, al)
+            if u1 is not u:
+                u, (a, v, g, Ku, Cv, r, rel) = u1, res1
+                lu, fresh = (lu if cache is not None else None), False
+        newton_du = None
+        if opt.increment_test and opt.rtol < rel <= INCREMENT_GUARD * opt.rtol:
+            if lu is None:
+                lu, fresh = newton_matrix(c_a, M, al, Ku, Cv, c_v, rel, r, h, cache), True
+            if fresh:                  # the next increment: this iterate's error estimate
+                newton_du = sla.lu_solve(lu, -r)
+                last_du = float(np.linalg.norm(newton_du))
+        if converged(rel, last_du, u, max(np.linalg.norm(u - s.u), u_step, 1e-300), opt) and (
                 settled is None or settled(t1, u, v)):
-            return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g),
-                         u_prev=s.u, h_prev=h), it, rel
+            return _accepted(system, s, t1, u, v, a, g, Ku, Cv, opt), it, rel
         if it == opt.max_iter:
             break
         if lu is None:
-            lu = _factor(c_a * M + (1.0 + al) * (Ku + Cv * c_v[None, :]), rel, r)
-            fresh = True
-            if cache is not None:
-                cache.update(h=h, lu=lu)
+            lu, fresh = newton_matrix(c_a, M, al, Ku, Cv, c_v, rel, r, h, cache), True
         try:
-            du, trial = _damped_trial(residual, u, sla.lu_solve(lu, -r), rel, fresh)
-        except _StepFailed as exc:
-            raise _StepFailed(exc.reason, rel, r) from exc
+            du, trial = damped_trial(residual, u, sla.lu_solve(lu, -r) if newton_du is None
+                                     else newton_du, rel, fresh)
+        except StepFailed as exc:
+            raise StepFailed(exc.reason, rel, r) from exc
+        if fallback is not None and trial[-1] > rel:   # Newton moves away from the linear
+            u, (a, v, g, Ku, Cv, r, rel), fallback = fallback, residual(fallback), None
+            lu, fresh, last_du = (lu if cache is not None else None), False, np.inf
+            continue                                   # start: from the Newmark one instead
+        fallback = None
         if not fresh and trial[-1] > 0.3 * rel:
             lu = None                                      # stale matrix: refactor here
             continue
         last_du = float(np.linalg.norm(du))
-        u = u + du
-        a, v, g, Ku, Cv, r, rel = trial
+        u, (a, v, g, Ku, Cv, r, rel) = u + du, trial
         lu = lu if cache is not None else None   # full Newton: the new iterate's tangent
         fresh = False
-    raise _StepFailed(f"Newton did not converge in {opt.max_iter} iterations", rel, r)
+    raise StepFailed(f"Newton did not converge in {opt.max_iter} iterations", rel, r)
 
 
 def _advance(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
@@ -351,7 +319,7 @@ def _advance(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
     try:
         s1, its, rel = _one_step(step_sys, s, h, opt, cache)
         return s1, its, 0, rel, step_sys
-    except _StepFailed as exc:
+    except StepFailed as exc:
         if depth >= opt.max_cuts:
             bearing = None
             locate = getattr(system, "locate", None)
@@ -409,4 +377,5 @@ def integrate(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarray, 
         k += 1
         h = base_t + k * dt - s.t
         s, its, cuts, rel, system = _advance(system, s, h, opt, 0, cache)
-        yield Step(index=k, state=s, iterations=its, cuts=cuts, residual=rel, system=system)
+        yield Step(index=k, state=replace(s, linearisation=None), iterations=its, cuts=cuts,
+                   residual=rel, system=system)    # (the tangents stay internal: memory)
