@@ -5,7 +5,8 @@ cycle from centred journals, one core. Prints JSON: wall times (model build, int
 the floor ``steps x bearings x t_factorisation`` (one banded Cholesky of a bearing's
 Reynolds matrix: (nz - 2) * ntheta unknowns, half-bandwidth 2 (nz - 2), LAPACK dpbtrf, as
 the bearing solver factorises), their ratio, Newton iterations per step, steps cut and
-Reynolds solves per step (bearings x (iterations + 1), without cut sub-steps).
+Reynolds solves per step (counted: new entries of the bearing adapters' solve memo,
+cut sub-steps included).
 
     python benchmarks/v6_cycle.py [--degrees 720] [--pressure-viscosity 0] [--cavitation jfo]
 """
@@ -47,6 +48,21 @@ def factorisation_time(grid: tuple[int, int], repeats: int = 50) -> float:
     return float(np.median(times))
 
 
+def _count_solves() -> list[int]:
+    """Count Reynolds solves: every new entry of a bearing adapter's solve memo is one."""
+    from crankdyn.system import bearing_models
+
+    count = [0]
+    put = bearing_models._SolveMemo.put
+
+    def counting_put(memo, key, hit):
+        count[0] += 1
+        return put(memo, key, hit)
+
+    bearing_models._SolveMemo.put = counting_put
+    return count
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--model", default=str(ROOT / "examples" / "v6_engine.toml"))
@@ -57,6 +73,10 @@ def main() -> None:
     parser.add_argument("--alpha", type=float, default=-0.05)
     parser.add_argument("--rtol", type=float, default=None,
                         help="Newton tolerance (default: the model's solver.newton_tolerance)")
+    parser.add_argument("--predictor", choices=("linear", "newmark"), default=None,
+                        help="Newton start iterate (default: the model's solver.predictor)")
+    parser.add_argument("--no-local-steps", action="store_true",
+                        help="no per-bearing local film steps (solver.local_film_steps)")
     parser.add_argument("--held-sets", action="store_true",
                         help="hold the active set proposed by the last Newton iterate instead "
                              "of solving it to convergence at every iterate (the default)")
@@ -64,7 +84,8 @@ def main() -> None:
 
     import crankdyn as cd
     from crankdyn.errors import SolverError
-    from crankdyn.system.newmark import NewmarkOptions, integrate
+    from crankdyn.system.newmark import integrate
+    from crankdyn.system.run import solver_options
     from crankdyn.system.simulate import build_system
 
     grid = tuple(int(n) for n in args.grid.split("x"))
@@ -84,10 +105,12 @@ def main() -> None:
     t_build = time.perf_counter() - t0
     n_steps = round(args.degrees / model.solver.step)
     rtol = model.solver.newton_tolerance if args.rtol is None else args.rtol
-    opts = NewmarkOptions(alpha=args.alpha, rtol=rtol, utol=10 * rtol,
-                          max_iter=model.solver.max_iterations,
-                          max_cuts=model.solver.max_step_cuts)
+    opts = dataclasses.replace(
+        solver_options(model), alpha=args.alpha, rtol=rtol, utol=10 * rtol,
+        predictor=args.predictor or model.solver.predictor,
+        local_film_steps=model.solver.local_film_steps and not args.no_local_steps)
     its, cuts, failed = [], 0, None
+    solves = _count_solves()
     x0 = system.initial_guess()
     t1 = time.perf_counter()
     try:
@@ -113,9 +136,9 @@ def main() -> None:
         "newton_iterations_per_step": round(float(np.mean(its)), 3) if its else None,
         "max_iterations_in_a_step": int(max(its)) if its else None,
         "steps_cut": cuts,
-        "bearing_solves_per_step": (round(n_b * (float(np.mean(its)) + 1.0), 2)
-                                    if its else None),
+        "bearing_solves_per_step": round(solves[0] / len(its), 2) if its else None,
         "hht_alpha": args.alpha, "newton_rtol": rtol, "failed": failed,
+        "predictor": opts.predictor, "local_film_steps": opts.local_film_steps,
         "active_sets": "held" if args.held_sets else "exact",
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
     }

@@ -129,6 +129,16 @@ class SolverSpec(Spec):
     a reduced crankshaft ringing with spectral radius -> 1, so cycles never repeat; -0.05 damps
     them and stays second order (Hilber, Hughes & Taylor 1977). Setting ``newmark_beta`` /
     ``newmark_gamma`` away from 1/4, 1/2 selects plain Newmark instead.
+
+    ``predictor``: start iterate of each step's Newton loop, ``"linear"`` (one linear step with
+    the previous step's tangent and the exact change of the loads, default) or ``"newmark"``
+    (``u + h v + h^2 a / 2``); ``local_film_steps``: before a Newton step, up to three
+    Newton steps on the one bearing's massless block rows that hold most of the residual
+    (the other bearings' solves are reused). Together they cut the Reynolds solves of the V6
+    JFO run by 16 % (0-360 deg) and its step cuts from 4 to 0 (``benchmarks/v6_cycle.py``).
+    ``increment_test``: also accept an iterate whose next Newton increment is within the
+    increment tolerance with the residual within 10 ``newton_tolerance`` (off: it relaxes
+    the residual test).
     """
 
     step: AngleDeg = Field(default=1.0, gt=0, le=10, description="crank-angle step [deg]")
@@ -143,6 +153,9 @@ class SolverSpec(Spec):
         default=-0.05, ge=-1.0 / 3.0, le=0.0,
         description="HHT-alpha numerical damping (0: average acceleration, 2nd order for all)",
     )
+    predictor: Literal["linear", "newmark"] = "linear"
+    local_film_steps: bool = True
+    increment_test: bool = False
 
 
 class StressSectionSpec(Spec):

@@ -44,7 +44,8 @@ def solver_options(model: Any, linear: bool = False) -> Any:
     s = model.solver
     common = {"rtol": s.newton_tolerance, "utol": s.newton_tolerance * 10,
               "max_iter": s.max_iterations, "max_cuts": s.max_step_cuts,
-              "reuse_jacobian": linear}
+              "reuse_jacobian": linear, "predictor": s.predictor,
+              "local_film_steps": s.local_film_steps, "increment_test": s.increment_test}
     if (s.newmark_gamma, s.newmark_beta) != (0.5, 0.25):
         return NewmarkOptions(gamma=s.newmark_gamma, beta=s.newmark_beta, **common)
     return NewmarkOptions(alpha=float(s.hht_alpha), **common)
