@@ -21,6 +21,7 @@ from crankdyn.system.studies import (
     FAST_FILM_STEP,
     FAST_STEP,
     relative_change,
+    resultant_location,
     run_study,
     study_cases,
 )
@@ -87,42 +88,61 @@ def test_circumferential_stiffness_lowers_max_vertical_load(v6):
     uniform, varying = (float(ds.max_force.sel(axis="y").isel(case=k)) for k in (0, 1))
     # Seed 000 Fig. 12 (bearing 2): 150,000 (bulkhead) -> 50,000 (cap) N/mm "results in a
     # maximum vertical load reduction of approximately 3000 N" against uniform 100,000.
-    # Measured (fast variant, default isotropic k(beta) law): 21.48 -> 19.03 kN, -2.45 kN;
-    # orthotropic law 21.48 -> 19.31 kN (2 deg / 8 cycles: 21.62 -> 19.18 kN). The firing
-    # load presses the journal onto the softer cap. Before the fast block damping the spring
-    # V6 rang in its 0.5-1 %-damped shaft-on-block modes: 24.8 -> 42.5 kN, a transient (the
-    # k(beta) run was still 54 % off periodic after 4 cycles, 15 % after 16). Not
-    # reproduced: the seed's ~4 N m lower maximum horizontal moment (M_y 6.48 -> 7.71 N m).
-    # Asserted: a reduction of at least a third of the seed's 3000 N (step error ~2 %).
+    # Measured (fast variant, default isotropic k(beta) law, periodic to 8e-4 / 1.0e-3 in 5
+    # cycles): 23.47 -> 21.09 kN, -2.38 kN. The firing load presses the journal onto the
+    # softer cap. Film bearings (tests/verification/test_studies_film.py, block damping
+    # 1e4 N s/m): 22.93 -> 20.74 kN; with the V6's undamped block the film k(beta) case never
+    # becomes periodic (studies module doc, "Film bearings"). Before the fast block damping
+    # the spring V6 rang in its 0.5-1 %-damped shaft-on-block modes (24.8 -> 42.5 kN, still
+    # 15 % off periodic after 16 cycles). Not reproduced: the seed's ~4 N m lower maximum
+    # horizontal moment (M_y 5.35 -> 6.15 N m; film 3.92 -> 4.62 N m).
+    # Asserted: both cases within 3e-3 of periodic (a trend between transients means
+    # nothing), and a reduction of at least a third of the seed's 3000 N (step error ~2 %).
+    assert float(ds.periodic_difference.max()) < 3e-3
     assert uniform - varying > 1000.0
 
 
-@pytest.mark.slow  # ~30 s: 2 cases
+@pytest.mark.slow  # ~10 s: 2 cases
 def test_misboring_barely_changes_forces_and_balances_itself(v6):
     ds = run_study("misboring", v6, fast=True)
     rel_force = relative_change(ds, "force")
     rel_moment = relative_change(ds, "moment")
     # Seed 000 Fig. 13 (bearing 4, bearing 3 up 0.1 mm): "does not practically change the
-    # vertical and horizontal bearing loads". Measured: largest change over the cycle 0.2 %
-    # (x) and 7.2 % (y) of the peak; asserted < 10 %.
+    # vertical and horizontal bearing loads". Measured: largest change over the cycle 0.3 %
+    # (x) and 8.4 % (y) of the peak (F_y max 25.07 -> 22.98 kN); asserted < 10 %.
     assert float(rel_force.max()) < 0.10
-    # "... drastically changes the bending moments": not with linear supports. The
-    # vertical-plane moment M_x changes 8.7 % of its peak against 7.2 % for F_y (change of
-    # the maxima: M_x 9.35 -> 8.73 N m, -6.6 %; F_y 23.06 -> 21.43 kN, -7.1 %). With springs
-    # (film or block) the misboring's moment / force ratio at a bearing is set by the tilt
-    # stiffness k L^2 / 12 of the same springs, as for the engine loads, so no 5x; Reynolds
-    # bearings (4 deg, 6 cycles, ~3 min, not run here) give the same: curves F 2.9 / 7.6 %,
-    # M 8.6 / 5.0 % (x / y). Asserted: the moment's relative change exceeds the force's.
+    # "... drastically changes the bending moments": relative to its own peak the moment
+    # changes more than the force -- M_x 13.2 % against F_y 8.4 % (Reynolds bearings, 4 deg,
+    # 6 cycles, ~75 s, not run here: F 3.2 / 8.4 %, M 21.7 / 12.5 %, x / y) -- but not by the
+    # "drastic" factor: the misboring is a pure translation of bore 3 (CRANKSYM eq. (33),
+    # (34b): the force K^b U_o^b, no moment about bearing 3), so bearing 4 sees it through
+    # the shaft's deflection and slope only, dM / dF ~ (L^2 / 12) ds / dw (studies module
+    # doc, "Film bearings"). Asserted: the moment's relative change exceeds the force's.
     assert float(rel_moment.sel(axis="x")) > float(rel_force.sel(axis="y"))
+    # "... the location of the bearing resultant loads is substantially moved along the
+    # bearing length": not in this model. Where |F| >= half its peak the resultant stays
+    # within 0.36 mm (nominal) and 0.31 mm (misbored) of the centre of the 20 mm bearing
+    # (Reynolds: 0.46 / 0.42 mm); the bound L^2 / (12 l) ~ 0.3 mm for the L = 20 mm bearing
+    # and the l = 108 mm pitch sets the scale. Asserted: within 10 % of the half-length
+    # (1 mm) in both cases, and the misboring moves it by less than 0.5 mm.
+    half_length = 0.5 * v6.bearing_length(3)
+    offsets = ds.max_loaded_offset.values
+    assert bool((offsets < 0.1 * half_length).all())
+    assert abs(offsets[1] - offsets[0]) < 0.05 * half_length
     # The misboring adds a self-equilibrated set of reactions (no external load): the
     # changes of the cycle-mean vertical support forces of the 4 bearings sum to zero.
-    # Measured: +3.09 kN at bearing 3, -1.59 / -1.62 kN at 2 / 4, sum -0.12 kN; tolerance 10 %
+    # Measured: +4.07 kN at bearing 3, -2.28 / -2.03 kN at 2 / 4, sum ~0; tolerance 10 %
     # of bearing 3's change (the 4 deg step's sampling of ~6 kN means).
     mean = ds.bearing_force.sel(axis="y").mean("angle")
     delta = (mean.isel(case=1) - mean.isel(case=0)).values
     assert delta[2] > 1000.0  # the raised bore pushes its journal up
     assert abs(delta.sum()) < 0.1 * delta[2]
     assert delta[1] < 0 and delta[3] < 0
+    # the extra mean reaction at bearing 4 acts dM / dF = 0.46 mm off its centre (measured
+    # dF_y = -2.03 kN, dM_x = -0.93 N m; Reynolds -2.10 kN, -0.90 N m: 0.43 mm)
+    m4 = ds.bearing_moment.sel(bearing=4, axis="x").mean("angle")
+    lever = abs(float(m4.isel(case=1) - m4.isel(case=0))) / abs(delta[3])
+    assert lever < 0.1 * half_length
 
 
 def test_unknown_study_and_case_lists(v6):
@@ -170,6 +190,22 @@ def test_min_film_study_needs_film_bearings(v6):
     springs = study_cases("block-stiffness", v6, fast=True)[0].model  # spring bearings
     with pytest.raises(ConfigError, match=r"study\.min-film: needs film bearings"):
         run_study("min-film", springs)
+
+
+def test_resultant_location_of_a_force_at_a_known_point():
+    # closed form: a force F at axial z gives M = z e_z x F, i.e. M_x = -z F_y, M_y = z F_x
+    angle = np.arange(4.0)
+    f = np.array([[3.0, 4.0], [-2.0, 1.0], [0.0, -5.0], [0.0, 0.0]]) * 1e3
+    z = np.array([2e-3, -1e-3, 4e-3, 0.0])
+    m = np.stack([-z * f[:, 1], z * f[:, 0]], axis=1)
+    coords = {"angle": angle, "axis": ["x", "y"]}
+    force = xr.DataArray(f, dims=("angle", "axis"), coords=coords)
+    moment = xr.DataArray(m, dims=("angle", "axis"), coords=coords)
+    before = moment.values.copy()
+    # round-off only; zero force -> location 0 (not NaN)
+    np.testing.assert_allclose(resultant_location(force, moment).values, z, rtol=1e-12,
+                               atol=1e-15)
+    np.testing.assert_array_equal(moment.values, before)
 
 
 def test_study_plots_write_files(tmp_path):

@@ -8,7 +8,13 @@ Results` variables it adds, for the bearing the seed figure shows (``attrs["bear
 * ``max_force`` (case, axis) [N] and ``max_moment`` (case, axis) [N m]: the largest magnitude
   of the horizontal (x) and vertical (y) component over the cycle -- the numbers the seed
   quotes ("maximum vertical load reduction of approximately 3000 N", Fig. 12);
-* ``force`` / ``moment`` (case, angle, axis): that bearing's curves vs crank angle.
+* ``force`` / ``moment`` (case, angle, axis): that bearing's curves vs crank angle;
+* ``resultant_location`` (case, angle) [m]: the axial location of the resultant force's
+  line of action, :func:`resultant_location` (the seed's "location of the bearing resultant
+  loads ... along the bearing length", Fig. 13), and ``max_loaded_offset`` (case): its
+  largest magnitude where ``|F|`` is at least :data:`LOADED_FRACTION` of the peak;
+* ``periodic_difference``, ``periodic_converged``, ``cycles`` (case): whether each case
+  reached its periodic state (a trend between non-periodic cases is a transient's).
 
 Studies (``STUDIES``; the seed's V6 at 4500 rpm, any model works):
 
@@ -39,10 +45,9 @@ name                           figure  brg   variants
   3-7 engine orders, 0.5-1 % damped by the shaft's Rayleigh damping alone) ring for tens of
   cycles, and a few fast cycles are a transient, not the periodic state (Fig. 12's k(beta)
   case: 54 % off periodic after 4 cycles, 15 % after 16). Misboring keeps springs too:
-  with Reynolds bearings (4 deg, 6 cycles, periodic to 3e-3, ~90 s a case) the misbored V6
-  shows the same small changes at bearing 4 as with springs (force curves 2.9 / 7.6 %,
-  moments 8.6 / 5.0 % of their peaks, x / y); linear supports give the misboring's moments
-  the tilt / translation ratio k L^2 / 12 of the engine loads';
+  with Reynolds bearings (4 deg, 6 cycles, ~40 s a case) the misbored V6 shows changes at
+  bearing 4 like those with springs (force curves 3.2 / 8.4 %, moments 21.7 / 12.5 % of
+  their peaks, x / y; springs 0.3 / 8.4 % and 13.2 / 2.1 %), see "Film bearings" below;
 * for hydrodynamics and min-film keeps Reynolds-FE bearings but on the coarse
   :data:`FAST_GRID` with Swift-Stieber (``"reynolds"``) cavitation.
 
@@ -51,6 +56,56 @@ vertical load moved along the bearing makes; the "horizontal" moment is M_y.
 
 Without ``fast`` the model's own bearings, step and cycle count are used, except that the
 hydrodynamics study's "on" case uses Reynolds bearings whatever the model has.
+
+Film bearings (``fast=False``), V6 (``examples/v6_engine.toml``: Reynolds 11 x 72,
+Swift-Stieber; measured at 4 deg instead of the model's 1 deg to keep a case under ~2 min;
+the uniform case's 4 deg cycle-to-cycle floor is 2.5-3.4e-3):
+
+* **Fig. 12, k(beta).** With the V6's undamped block the k(beta) case does not become
+  periodic, and more cycles do not help: it is not a slowly decaying transient and not a
+  periodic-check artefact. Without the slow-mode jump of :mod:`crankdyn.system.run` the
+  cycle differences fall 0.94, 0.43, 0.21, 0.15, 0.059, 0.040, 0.014 and then stay at
+  0.015-0.040 (cycles 8-14; cycle n vs n-2 alike, so no period doubling): a bounded,
+  self-sustained, non-periodic oscillation on top of the cycle, with the bearing-2 peak F_y
+  steady at 31.3-32.2 kN (2 deg: 35.8-37.1 kN) against 22.2 kN uniform -- higher, not lower.
+  With the jump (the plain run) 10 cycles end at 3.8e-2. The uniform case, same bearings and
+  block, is periodic to its 4 deg floor 3.4e-3 after 5 cycles, so the k(beta) support -- the
+  stiffness +-50 % around the bore, taken at the previous step's reaction and turning with
+  it -- feeds the 0.9 %-damped shaft-on-block modes (280-820 Hz, coupled modes of the run);
+  the orthotropic law (conservative, but switching k_Y 150,000 / 50,000 N/mm with the sign
+  of the vertical reaction) is worse (0.22 after 10 cycles). The film adds little damping to
+  those modes: it sits in series with the 100,000 N/mm block (loss factor ~k / (omega
+  c_film) ~ 1-2 %). The block damping settles it: with ``block.damping = 1e4`` N s/m (modes
+  1.6-9 % damped) both cases are periodic to 2.5e-3 after 3-4 cycles and the k(beta) case
+  lowers the bearing-2 peak vertical load 22.93 -> 20.74 kN (-2.19 kN; 2 deg: 22.76 -> 20.42
+  kN; seed ~-3000 N; springs: -2.38 kN), while the horizontal moment M_y rises 3.92 -> 4.62
+  N m (seed: ~4 N m lower; not reproduced, as with springs). The sign of the trend depends
+  on that damping (4 deg, with the jump, bearing-2 peak F_y uniform -> k(beta)): undamped
+  22.2 -> 31.9 kN (not periodic), 2e3 N s/m 22.47 -> 27.04 kN, 5e3 N s/m 23.15 kN (uniform
+  22.5-22.9), 1e4 N s/m 22.93 -> 20.74 kN (all three periodic to < 4e-3). The seed's
+  reduction is presumably the quasi-static one (the softer cap sheds load to the
+  neighbouring bearings) and needs the k(beta) modulation's dynamic pumping damped out; the
+  fast variant's -2.38 kN rests on its :data:`FAST_BLOCK_DAMPING` too.
+  ``tests/verification/test_studies_film.py``.
+* **Fig. 13, misboring.** The misboring is a pure translation of bore 3's three points
+  (CRANKSYM §3.5: the other bores "lie on a straight line"), so by eq. (33)-(34b) it acts as
+  the force ``K^b U_o^b`` -- k/6, 2k/3, k/6 times 0.1 mm, resultant 10 kN at bearing 3's
+  centre and no moment about it; bearing 4 feels it only through the shaft's deflection
+  ``w`` and slope ``s`` there: ``dF ~ k dw``, ``dM ~ k L^2 / 12 ds`` (supports of span L).
+  The extra reaction's resultant then lies ``dM / dF ~ (L^2 / 12) ds / dw``, with ``ds / dw
+  ~ 1 / l`` for the 108 mm bearing pitch l, i.e. ~L^2 / (12 l) = 0.3 mm from the centre
+  (measured ds / dw ~ 1.5 / l) -- as for the engine loads, whose resultant stays within 0.5
+  mm of the centre of the 20 mm bearing. Measured (springs, fast): at bearing 4 the mean
+  reaction changes dF_y = -2.03 kN, dM_x = -0.93 N m (located 0.46 mm off centre), the
+  largest changes over the cycle are 8 % of the force peak (F_y) and 13 % of the moment peak
+  (M_x), and the resultant's location where |F| >= half its peak stays within 0.36 -> 0.31
+  mm of the centre. Reynolds (4 deg, 6 cycles): dF_y = -2.10 kN, dM_x = -0.90 N m (0.43 mm),
+  curves 8 % (F_y) and 22 % (M_x), location within 0.46 -> 0.42 mm. The moment changes more
+  than the force relative to its own size, but the resultant is not "substantially moved
+  along the bearing length" (that needs ``ds / dw ~ 6 / L``, a shaft bending on the scale of
+  the bearing length). The seed's sentence is therefore not reproduced, and is not forced: a
+  tilted-bore reading (bores 2 and 4 following a line through bore 3) contradicts "all the
+  other bearings ... lie on a straight line".
 """
 
 from __future__ import annotations
@@ -88,6 +143,9 @@ FAST_GRID = (11, 72)
 FAST_CAVITATION = "reynolds"
 
 N_PER_MM = 1.0e3  # N/mm -> N/m
+#: ``max_loaded_offset`` looks at the angles where |F| is at least this share of its peak
+#: (the resultant's location is ill-defined where the force is small).
+LOADED_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -202,6 +260,9 @@ def _component_max(values: xr.DataArray) -> xr.DataArray:
 def _add_bearing_summary(ds: xr.Dataset, bearing: int) -> xr.Dataset:
     force = ds.bearing_force.sel(bearing=bearing, drop=True)
     moment = ds.bearing_moment.sel(bearing=bearing, drop=True)
+    location = resultant_location(force, moment)
+    magnitude = np.hypot(force.sel(axis="x"), force.sel(axis="y"))
+    loaded = magnitude >= LOADED_FRACTION * magnitude.max("angle")
     out = ds.assign(
         force=force.assign_attrs(units="N", long_name=f"oil force on journal {bearing}"),
         moment=moment.assign_attrs(units="N m", long_name=f"oil moment on journal {bearing}"),
@@ -209,8 +270,48 @@ def _add_bearing_summary(ds: xr.Dataset, bearing: int) -> xr.Dataset:
             units="N", long_name=f"max |force component| over the cycle, bearing {bearing}"),
         max_moment=_component_max(moment).assign_attrs(
             units="N m", long_name=f"max |moment component| over the cycle, bearing {bearing}"),
+        resultant_location=location.assign_attrs(
+            units="m", long_name=f"axial location of the resultant force, bearing {bearing} "
+                                 "(from the bearing centre, +z rearwards)"),
+        max_loaded_offset=np.abs(location.where(loaded)).max("angle").assign_attrs(
+            units="m", long_name=f"max |resultant location| where |F| >= {LOADED_FRACTION} "
+                                 f"x its peak, bearing {bearing}"),
     )
     return out
+
+
+def resultant_location(force: xr.DataArray, moment: xr.DataArray) -> xr.DataArray:
+    """Axial location ``z`` [m] (from the bearing centre) of the line of action of the
+    resultant force, from the force and the moment about the centre (``axis`` x, y).
+
+    A force ``F`` acting at ``z`` on the axis gives ``M = z e_z x F``, i.e. ``M_x = -z F_y``,
+    ``M_y = z F_x``; the least-squares ``z`` of both planes is
+    ``(F_x M_y - F_y M_x) / |F|^2`` (exact when the moment is of that form). The seed's
+    "location of the bearing resultant loads ... along the bearing length" (Fig. 13).
+    Zero where the force is zero.
+    """
+    fx, fy = force.sel(axis="x", drop=True), force.sel(axis="y", drop=True)
+    mx, my = moment.sel(axis="x", drop=True), moment.sel(axis="y", drop=True)
+    f2 = fx**2 + fy**2
+    return xr.where(f2 > 0.0, (fx * my - fy * mx) / f2.where(f2 > 0.0, 1.0), 0.0)
+
+
+def _with_periodic(ds: xr.Dataset, results: list[Any]) -> xr.Dataset:
+    """Per case: ``periodic_difference`` (last two cycles, -1 after one cycle),
+    ``periodic_converged`` and ``cycles`` -- the run attributes :func:`crankdyn.sweep.combine`
+    drops where the cases differ; a study's trend is only meaningful between periodic cases."""
+    from crankdyn.sweep.combine import as_dataset
+
+    attrs = [as_dataset(r).attrs for r in results]
+    if not all("periodic_difference" in a for a in attrs):
+        return ds
+    return ds.assign(
+        periodic_difference=("case", [float(a["periodic_difference"]) for a in attrs],
+                             {"units": "1", "long_name": "bearing-force difference of the "
+                              "last two cycles / peak (-1: one cycle)"}),
+        periodic_converged=("case", [bool(a.get("periodic_converged", False)) for a in attrs]),
+        cycles=("case", [int(a.get("cycles", 0)) for a in attrs]),
+    )
 
 
 def _periodic_interp(angle_new: np.ndarray, angle: np.ndarray, values: np.ndarray,
@@ -294,7 +395,7 @@ def run_study(name: str, model: Model, *, pool: str | Any = "serial", fast: bool
                           "'reynolds' or 'short'), the model has only springs / rigid; or "
                           "use fast = True (Reynolds on a coarse grid)")
     results = run_cases(cases, job="simulate", pool=pool, progress=progress)
-    ds = combine(results, cases)
+    ds = _with_periodic(combine(results, cases), list(results))
     ds.attrs.update(study=name, figure=spec.figure, description=spec.description,
                     bearing=spec.bearing or 0, fast=int(fast))
     if spec.bearing is not None:

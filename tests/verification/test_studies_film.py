@@ -1,0 +1,53 @@
+"""CRANKSYM §7.2 Fig. 12 (seed 000) with the V6's own film bearings (Reynolds 11 x 72,
+Swift-Stieber; ``crankdyn.system.studies`` module doc, "Film bearings").
+
+The study runs non-fast (the model's bearings) at 4 deg instead of the model's 1 deg and
+stops at a periodic difference of 5e-3 (the uniform case's 4 deg cycle-to-cycle floor is
+2.5e-3), so that both cases take < 120 s together. Regenerate the numbers with the study
+on ``examples/v6_engine.toml`` and the changes of ``_film_model`` (and without
+``block.damping`` for the undamped numbers, 10 cycles, ~2 min a case).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import crankdyn as cd
+from crankdyn.sweep import vary
+from crankdyn.system.studies import FAST_BLOCK_DAMPING, run_study
+
+V6 = Path(__file__).resolve().parents[2] / "examples" / "v6_engine.toml"
+
+
+def _film_model(damping: float):
+    changes = {"solver.step": 4.0, "solver.max_cycles": 5, "solver.periodic_tolerance": 5e-3,
+               "outputs.maps_every": 0.0, "block.damping": damping}
+    return vary(cd.load(V6), {path: [value] for path, value in changes.items()})[0].model
+
+
+@pytest.mark.slow  # ~70 s: 2 film cases x 4 cycles at 4 deg
+def test_film_circumferential_stiffness_settles_with_block_damping_and_lowers_load():
+    model = _film_model(FAST_BLOCK_DAMPING)
+    ds = run_study("circumferential-stiffness", model, fast=False)
+    assert [b.model for b in model.bearings] == ["reynolds"] * 4  # the film, not springs
+    # With the block damping (shaft-on-block modes 1.6-9 % damped instead of 0.9 %) both
+    # cases are periodic: measured cycle differences 0.12, 9.0e-3, 2.4e-3 (uniform) and
+    # 0.45, 1.7e-2, 2.5e-3 (k(beta)), i.e. converged after 4 cycles. Without it the k(beta)
+    # case never settles: 1.5-4e-2 off periodic over cycles 8-14 (no slow-mode jump), 3.8e-2
+    # after 10 (with it), peak F_y 31.9 kN (studies module doc, "Film bearings").
+    assert bool(ds.periodic_converged.all())
+    assert float(ds.periodic_difference.max()) < 5e-3
+    uniform, varying = (float(ds.max_force.sel(axis="y").isel(case=k)) for k in (0, 1))
+    # Seed 000 Fig. 12 (bearing 2): 150,000 (top) -> 50,000 (cap) N/mm against uniform
+    # 100,000 "results in a maximum vertical load reduction of approximately 3000 N".
+    # Measured (4 deg, 6-10 cycles): 22.93 -> 20.74 kN, -2.19 kN; 2 deg: 22.76 -> 20.42 kN
+    # (springs, fast: -2.38 kN).
+    # Asserted: at least a third of the seed's 3000 N (4 deg vs 2 deg: 0.7 % on the peaks).
+    assert uniform - varying > 1000.0
+    # Not reproduced: the seed's ~4 N m lower maximum horizontal moment; measured M_y
+    # 3.92 -> 4.62 N m. Asserted only that it does not fall by the seed's 4 N m, so that a
+    # change of the model that reproduces it shows up here.
+    m_uniform, m_varying = (float(ds.max_moment.sel(axis="y").isel(case=k)) for k in (0, 1))
+    assert m_uniform - m_varying < 2.0
+    np.testing.assert_allclose(uniform, 22.93e3, rtol=0.05)  # regression: 6-cycle value
