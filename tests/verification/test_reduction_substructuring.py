@@ -9,21 +9,25 @@ so that statics is exactly representable). Measured numbers (this file's cases; 
 ===============================  =====  ==========  ============  ============  =======
 basis (level 1, level 2)          DOF   Δf/f <2kHz  harm.* 0–1kHz  harm.* 0–3kHz  statics
 ===============================  =====  ==========  ============  ============  =======
-ritz2 (20, 20)  Table 1            92   5.09 %      2.55 %        15.5 %        2e-12
-ritz2 (20, 30)                    102   0.75 %      0.35 %        1.68 %        2e-12
-ritz2 (20, 40)  (model default)   112   0.56 %      0.26 %        1.19 %        2e-12
-ritz2 (20, 50)                    122   0.47 %      0.21 %        0.82 %        2e-12
+ritz2 (20, 20)  Table 1            92   5.07 %      2.63 %        15.5 %        2e-12
+ritz2 (20, 30)                    102   0.72 %      0.34 %        1.58 %        2e-12
+ritz2 (20, 40)  (model default)   112   0.55 %      0.23 %        1.01 %        2e-12
+ritz2 (20, 50)                    122   0.47 %      0.21 %        0.83 %        2e-12
 ritz2 (20, 20) no inertia          92   35 %        445 %         —             2e-12
-ritz (one level) 20 / 30        92/102  5.09/0.75 % 2.55/0.35 %   15.5/1.68 %   2e-12
-ritz2 (20, 20)  support-aware      92   2.31 %      1.23 %        5.95 %        2e-12
-ritz2 (20, 28)  support-aware     100   0.08 %      0.05 %        0.07 %        2e-12
-ritz2 (20, 20)  s.-a. + 900 Hz     92   1.49 %      1.46 %        3.46 %        2e-12
-ritz2 (20, 24)  s.-a. + 900 Hz     96   0.60 %      0.75 %        0.75 %        2e-12
+ritz (one level) 20 / 30        92/102  5.07/0.72 % 2.63/0.34 %   15.5/1.58 %   2e-12
+ritz2 (20, 20)  support-aware      92   2.14 %      0.23 %        10.5 %        2e-12
+ritz2 (20, 28)  support-aware     100   0.09 %      0.05 %        0.06 %        2e-12
+ritz2 (20, 20)  s.-a. + 900 Hz     92   1.49 %      2.57 %        2.57 %        2e-12
+ritz2 (20, 24)  s.-a. + 900 Hz     96   0.23 %      0.64 %        0.64 %        2e-12
 ritz2 (20, 20)  fixed + 900 Hz     92   3.64 %      4.48 %        14.4 %        2e-12
 ideal (20, 20)†                    92   1.96 %      —             4.88 %        exact
 Craig–Bampton, 20 modes           110   0.19 %      0.32 %        0.87 %        2e-12
 92 eigenvectors                    92   0           0.20 %        0.84 %        2e-3
 ===============================  =====  ==========  ============  ============  =======
+
+Rows re-measured after the Ritz load set took the engine's exact centrifugal load of the
+offset point masses (the V6 beam; before, ``M r``): the ritz2 and support-aware rows; the
+"no inertia", "fixed + 900 Hz", ideal, Craig–Bampton and eigenvector rows are from before.
 
 (*) max relative error (2-norm over the x, y displacements of every crankpin and bearing
 point, per unit crankpin force) at frequencies more than 10 % from every natural frequency of
@@ -136,9 +140,9 @@ def frequency_error(v6, T, f_max=2000.0):
 
 
 @pytest.mark.parametrize(("n_vectors", "bound"), [
-    (20, 0.055),        # measured 5.1 %: the seed's "20 per level" does not give 1 % here
-    ((20, 30), 0.010),  # measured 0.75 %: the 1 % acceptance needs 30 level-2 vectors
-    ((20, 40), 0.010),  # measured 0.56 %: crankdyn's default ([reduction] n_vectors_level2)
+    (20, 0.055),        # measured 5.07 %: the seed's "20 per level" does not give 1 % here
+    ((20, 30), 0.010),  # measured 0.72 %: the 1 % acceptance needs 30 level-2 vectors
+    ((20, 40), 0.010),  # measured 0.55 %: crankdyn's default ([reduction] n_vectors_level2)
 ])
 def test_ritz2_natural_frequencies_below_2khz(v6, n_vectors, bound):
     reduced = reduce_structure(v6[0], method="ritz2", n_vectors=n_vectors)
@@ -150,7 +154,7 @@ def test_ritz2_natural_frequencies_below_2khz(v6, n_vectors, bound):
 
 def test_ritz2_harmonic_response_low_band_within_one_percent(v6):
     reduced = reduce_structure(v6[0], method="ritz2", n_vectors=(20, 40))
-    # measured 0.67 % over 0–1 kHz, ≥10 % from resonances; 1 % is the acceptance value
+    # measured 0.23 % over 0–1 kHz, ≥10 % from resonances; 1 % is the acceptance value
     err = harmonic_error(v6, np.asarray(reduced.basis), np.linspace(0.0, 1000.0, 51))
     assert err <= 0.01
 
@@ -249,8 +253,8 @@ def block_supports(v6):
 
 
 @pytest.mark.parametrize(("n_vectors", "shifts"), [
-    ((20, 28), ()),         # measured 0.08 % (frequencies) / 0.07 % (response to 3 kHz)
-    ((20, 24), (900.0,)),   # measured 0.60 % / 0.75 %
+    ((20, 28), ()),         # measured 0.09 % (frequencies) / 0.06 % (response to 3 kHz)
+    ((20, 24), (900.0,)),   # measured 0.23 % / 0.64 %
 ])
 def test_support_aware_ritz2_within_one_percent_to_3khz(v6, block_supports, n_vectors, shifts):
     reduced = reduce_structure(v6[0], method="ritz2", n_vectors=n_vectors,
@@ -267,8 +271,8 @@ def test_support_aware_ritz2_within_one_percent_to_3khz(v6, block_supports, n_ve
 def test_table1_needs_50_level2_vectors_for_one_percent_to_3khz(v6):
     at40 = np.asarray(reduce_structure(v6[0], method="ritz2", n_vectors=(20, 40)).basis)
     at50 = np.asarray(reduce_structure(v6[0], method="ritz2", n_vectors=(20, 50)).basis)
-    assert harmonic_error(v6, at40, BAND_3KHZ) > 0.01   # measured 1.19 %
-    assert harmonic_error(v6, at50, BAND_3KHZ) <= 0.01  # measured 0.82 %
+    assert harmonic_error(v6, at40, BAND_3KHZ) > 0.01   # measured 1.008 %: at the edge
+    assert harmonic_error(v6, at50, BAND_3KHZ) <= 0.01  # measured 0.83 %
     assert frequency_error(v6, at50) <= 0.01            # measured 0.47 %
 
 
