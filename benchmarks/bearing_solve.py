@@ -4,11 +4,13 @@ Prints JSON: cold steady solves ("reynolds", "jfo"; active set found from scratc
 pre-built :class:`crankdyn.bearings.reynolds.Solver`), the one-off Solver build, warm-started
 solves from a nearby state, force + 4 x 8 Jacobian relative to one warm solve, and, when
 ROSS (ross-rotordynamics) is importable, its fluid-flow solver on the same bearing.
-The "transient_jfo_v6" entry times ``Solver.force_and_jacobian`` with ``previous`` and ``dt``
-on the V6 main bearing (examples/v6_engine.toml, 21 x 121, Barus with the default limiting
-pressure) along a prescribed 1-degree-step orbit, three calls per step as a Newton loop makes
-them: warm-started from the previous iterate (the default) and, as the peer, from the
-previous time step only (``guess=previous``, the behaviour before the per-history memo).
+The "transient_jfo_v6" entry times ``Solver.force_and_jacobian`` with ``previous`` and
+``dt`` on the V6 main bearing (examples/v6_engine.toml, 21 x 121, Barus with the default
+limiting pressure) along a prescribed 1-degree-step orbit, three calls per step as a Newton
+loop makes them: warm-started from the previous iterate (the default) and, as the peer,
+from the previous time step only (``guess=previous``, the behaviour before the per-history
+memo); "transient_jfo_v6_contact" is the default mode with the example's Greenwood--Tripp
+contact model, as the coupled run builds its bearings.
 "v6_single_state" repeats one warm transient force + Jacobian at eccentricity ratio 0.80
 with a fifth of the film cavitated (the issue-7 figure; wall and CPU time, median and min)
 and the same call with the set held (``fixed_set=True``, one factorisation, see
@@ -25,6 +27,7 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+import dataclasses  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
@@ -35,6 +38,7 @@ import numpy as np  # noqa: E402
 from crankdyn.bearings import (  # noqa: E402
     AxialGroove,
     CircumferentialGroove,
+    GreenwoodTripp,
     JournalBearing,
     JournalState,
     Oil,
@@ -174,13 +178,15 @@ def _v6_orbit(n: int, omega: float, dt: float) -> JournalState:
     return JournalState(ex=x[0], ey=x[1], vx=v[0], vy=v[1], omega_journal=omega)
 
 
-def _transient_jfo(n_steps: int = 120) -> dict:
+def _transient_jfo(n_steps: int = 120, brg: JournalBearing | None = None,
+                   modes: tuple[str, ...] = ("memo", "previous_only")) -> dict:
     omega = 4500 * 2 * math.pi / 60
     dt = math.radians(1.0) / omega
-    solver = reynolds.Solver(V6_BRG, Oil(viscosity=0.008, pressure_viscosity=1.5e-8),
+    solver = reynolds.Solver(V6_BRG if brg is None else brg,
+                             Oil(viscosity=0.008, pressure_viscosity=1.5e-8),
                              grid=(21, 121), cavitation="jfo")
     out = {}
-    for mode in ("memo", "previous_only"):
+    for mode in modes:
         prev = solver.solve(_v6_orbit(0, omega, dt))
         times, iters = [], []
         for n in range(1, n_steps + 1):
@@ -200,9 +206,10 @@ def _transient_jfo(n_steps: int = 120) -> dict:
             "mean_iterations": float(np.mean(iters)),
             "max_iterations": int(np.max(iters)),
         }
-    out["mean_ms_ratio_previous_only_over_memo"] = (
-        out["previous_only"]["mean_ms"] / out["memo"]["mean_ms"]
-    )
+    if "previous_only" in out:
+        out["mean_ms_ratio_previous_only_over_memo"] = (
+            out["previous_only"]["mean_ms"] / out["memo"]["mean_ms"]
+        )
     return out
 
 
@@ -277,6 +284,13 @@ def main() -> None:
         },
         "v6_single_state": single,
         "transient_jfo_v6": _transient_jfo(),
+        # the same orbit on the V6 bearing as the coupled run builds it: with the example's
+        # Greenwood-Tripp asperity contact (roughness 0.4 um, composite modulus of steel on
+        # the steel-backed shell), the path every coupled V6 Reynolds solve takes
+        "transient_jfo_v6_contact": _transient_jfo(
+            brg=dataclasses.replace(V6_BRG, contact=GreenwoodTripp(sigma=0.4e-6,
+                                                                   modulus=1.008e11)),
+            modes=("memo",)),
     }
     if not quick:
         out |= {"reynolds": _crankdyn("reynolds", 30), "jfo": _crankdyn("jfo", 30),
