@@ -65,9 +65,23 @@ def rotation_rate(theta: float, omega: float) -> np.ndarray:
     return omega * np.array([[-s, c], [-c, -s]])
 
 
+def _block_diagonal(block: np.ndarray, n_points: int) -> np.ndarray:
+    """``kron(eye(n_points), block)`` for a 2x2 ``block``, filled without ``np.kron``."""
+    out = np.zeros((2 * n_points, 2 * n_points))
+    pairs = out.reshape(n_points, 2, n_points, 2)
+    idx = np.arange(n_points)
+    pairs[idx, :, idx, :] = block
+    return out
+
+
 def block_rotation(theta: float, n_points: int) -> np.ndarray:
     """Block-diagonal ``T(theta)`` for ``n_points`` (x, y) pairs."""
-    return np.kron(np.eye(n_points), rotation(theta))
+    return _block_diagonal(rotation(theta), n_points)
+
+
+def block_rotation_rate(theta: float, omega: float, n_points: int) -> np.ndarray:
+    """Block-diagonal ``dT/dt`` (:func:`rotation_rate`) for ``n_points`` (x, y) pairs."""
+    return _block_diagonal(rotation_rate(theta, omega), n_points)
 
 
 @dataclass(frozen=True, eq=False)
@@ -238,7 +252,9 @@ class Block:
         """
         K, C = self.fixed_matrices(beta)
         T = block_rotation(theta, 3 * self.n_bearings)
-        Tdot = np.kron(np.eye(3 * self.n_bearings), rotation_rate(theta, omega))
+        if self.damping is None:  # C = 0: the damper terms are exact zeros
+            return T @ K @ T.T, C
+        Tdot = block_rotation_rate(theta, omega, 3 * self.n_bearings)
         return T @ K @ T.T + T @ C @ Tdot.T, T @ C @ T.T
 
 

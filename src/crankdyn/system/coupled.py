@@ -35,7 +35,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from crankdyn.block.stiffness import Block, block_rotation, reaction_directions, rotation_rate
+from crankdyn.block.stiffness import (
+    Block,
+    block_rotation,
+    block_rotation_rate,
+    reaction_directions,
+)
 from crankdyn.errors import ConfigError
 from crankdyn.system.equilibrium import equilibrium
 from crankdyn.system.loading import LoadHistory, torsional_boundary
@@ -58,6 +63,16 @@ __all__ = [
     "station_map",
     "torsional_boundary",
 ]
+
+
+def _selection(P: np.ndarray) -> np.ndarray | None:
+    """Column index selected by each row of ``P`` where ``P`` is a 0/1 selection of distinct
+    columns (one 1 per row), so that products with it are exact index operations; else
+    None."""
+    if P.size == 0 or not np.all((P == 0.0) | (P == 1.0)) or not np.all(P.sum(axis=1) == 1.0):
+        return None
+    sel = np.argmax(P, axis=1)
+    return sel if np.unique(sel).size == sel.size else None
 
 
 @dataclass(frozen=True)
@@ -156,6 +171,8 @@ class CoupledSystem:
         M.setflags(write=False)
         object.__setattr__(self, "_full_mass", M)
         object.__setattr__(self, "_maps", tuple(station_map(float(w)) for w in spans))
+        object.__setattr__(self, "_maps_conj", tuple(B.T @ _CONJ for B in self._maps))
+        object.__setattr__(self, "_selection", _selection(np.asarray(self.points)))
 
     # ---- sizes -------------------------------------------------------------------------
     @property
@@ -198,7 +215,7 @@ class CoupledSystem:
             return oc, np.zeros(2 * nb3)
         ob = np.asarray(self.misboring, float)
         T = block_rotation(theta, nb3)
-        Tdot = np.kron(np.eye(nb3), rotation_rate(theta, self.omega))
+        Tdot = block_rotation_rate(theta, self.omega, nb3)
         return oc - T @ ob, -Tdot @ ob
 
     def eccentricity(self, t: float, x: np.ndarray, xd: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -230,7 +247,7 @@ class CoupledSystem:
                         ed: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """Fixed-frame ``(z, z_dot)`` of every bearing from rotating point values."""
         T2 = block_rotation(theta, 2)
-        Td2 = np.kron(np.eye(2), rotation_rate(theta, self.omega))
+        Td2 = block_rotation_rate(theta, self.omega, 2)
         out = []
         for i, B in enumerate(self._maps):  # type: ignore[attr-defined]
             sl = slice(6 * i, 6 * i + 6)
@@ -242,7 +259,7 @@ class CoupledSystem:
         """Oil point forces ``p`` on the journal (rotating) and ``dp/de``, ``dp/de_dot``."""
         nb = self.n_bearings
         T2 = block_rotation(theta, 2)
-        Td2 = np.kron(np.eye(2), rotation_rate(theta, self.omega))
+        Td2 = block_rotation_rate(theta, self.omega, 2)
         p = np.zeros(6 * nb)
         dpe, dpd = np.zeros((6 * nb, 6 * nb)), np.zeros((6 * nb, 6 * nb))
         raw = []
@@ -252,7 +269,7 @@ class CoupledSystem:
             B = self._maps[i]  # type: ignore[attr-defined]
             f, dfz, dfzd = brg.evaluate(z, zd, self.omega)
             raw.append((z, zd, np.asarray(f, float)))
-            BtS = B.T @ _CONJ @ T2
+            BtS = self._maps_conj[i] @ T2  # type: ignore[attr-defined]
             p[sl] = BtS @ f
             if jac:
                 dpe[sl, sl] = BtS @ (dfz @ T2.T + dfzd @ Td2.T) @ B
@@ -283,7 +300,9 @@ class CoupledSystem:
             p = dpe = dpd = np.zeros(e.shape)
         if self.block.rigid:                                          # eq. (29), e from (30)
             g = C @ qd + K @ q - f_ext - P.T @ p
-            return (g, K - P.T @ dpe @ P, C - P.T @ dpd @ P) if oil else (g, None, None)
+            if not oil:
+                return g, None, None
+            return g, self._congruence(K, dpe, -1.0), self._congruence(C, dpd, -1.0)
         Kb, Cb = self.block.rotating_matrices(theta, self.omega, self.beta)   # eq. (25)
         off, off_rate = self._offsets(theta)
         u_rb = off + P @ q - e                                        # eq. (31)
@@ -292,9 +311,33 @@ class CoupledSystem:
                             f_b + p])                                 # steps 5-6: F^b = -p
         if not oil:
             return g, None, None
-        Ku = np.block([[K + P.T @ Kb @ P, -P.T @ Kb], [Kb @ P, dpe - Kb]])
-        Cu = np.block([[C + P.T @ Cb @ P, -P.T @ Cb], [Cb @ P, dpd - Cb]])
-        return g, Ku, Cu
+        return g, self._coupled_matrix(K, Kb, dpe), self._coupled_matrix(C, Cb, dpd)
+
+    def _congruence(self, A: np.ndarray, B: np.ndarray, sign: float) -> np.ndarray:
+        """``A + sign P^T B P`` (exact index fill where ``P`` selects distinct DOF)."""
+        P, sel = np.asarray(self.points), self._selection  # type: ignore[attr-defined]
+        if sel is None:
+            return A + sign * (P.T @ B @ P)
+        out = np.array(A, dtype=float)
+        out[np.ix_(sel, sel)] += B if sign > 0 else -B
+        return out
+
+    def _coupled_matrix(self, A: np.ndarray, Bb: np.ndarray, dp: np.ndarray) -> np.ndarray:
+        """``[[A + P^T Bb P, -P^T Bb], [Bb P, dp - Bb]]`` of eq. (34a) (compliant block)."""
+        nq, P = self.n_q, np.asarray(self.points)
+        out = np.empty((self.n, self.n))
+        out[:nq, :nq] = self._congruence(A, Bb, 1.0)
+        sel = self._selection  # type: ignore[attr-defined]
+        if sel is None:
+            out[:nq, nq:] = -(P.T @ Bb)
+            out[nq:, :nq] = Bb @ P
+        else:
+            out[:nq, nq:] = 0.0
+            out[sel, nq:] = -Bb
+            out[nq:, :nq] = 0.0
+            out[nq:, sel] = Bb
+        out[nq:, nq:] = dp - Bb
+        return out
 
     def begin_step(self, t: float, x: np.ndarray, xd: np.ndarray, h: float) -> CoupledSystem:
         """This system for a step ``h`` from the converged state ``(t, x, x')``.

@@ -41,10 +41,13 @@ class LoadHistory:
             arr.setflags(write=False)
         object.__setattr__(self, "angles", a)
         object.__setattr__(self, "values", v)
+        closed = np.concatenate([a, [a[0] + self.period]])  # one period, closed
+        closed.setflags(write=False)
+        object.__setattr__(self, "_closed_angles", closed)
 
     def __call__(self, theta: float) -> np.ndarray:
         """Load at crank angle ``theta`` [rad]."""
-        a = np.concatenate([self.angles, [self.angles[0] + self.period]])
+        a = self._closed_angles  # type: ignore[attr-defined]
         th = a[0] + np.mod(theta - a[0], self.period)
         j = int(np.clip(np.searchsorted(a, th, side="right") - 1, 0, a.size - 2))
         w = (th - a[j]) / (a[j + 1] - a[j])
