@@ -14,18 +14,13 @@ finite differences of the force at a held cavitation set (the discrete map is th
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from v6_film_cases import CONTACT, DT, GRID, OIL, OMEGA, V6_CONTACT, C
 
 from crankdyn.bearings import (
-    CircumferentialGroove,
-    GreenwoodTripp,
-    JournalBearing,
     JournalState,
-    Oil,
     reynolds,
 )
 from crankdyn.bearings.contact import contact_pressure, regularised_film
@@ -34,19 +29,7 @@ from crankdyn.bearings.reynolds import film_kernels
 from crankdyn.bearings.reynolds.assemble import coefficients_from_film
 from crankdyn.errors import SolverError
 
-C = 25e-6
-CONTACT = GreenwoodTripp(sigma=0.4e-6, modulus=1.008e11)  # V6 example: 0.4 um, steel/steel
-V6 = JournalBearing(  # examples/v6_engine.toml main bearing, with its contact model
-    radius=0.03365,
-    length=0.02,
-    clearance=C,
-    grooves=(CircumferentialGroove(z=0.0, width=0.003, pressure=3e5, arc=(0.0, math.pi)),),
-    contact=CONTACT,
-)
-OIL = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
-OMEGA = 4500 * 2 * math.pi / 60
-DT = math.radians(1.0) / OMEGA
-GRID = (21, 121)
+V6 = V6_CONTACT  # this file's bearing: with the example's contact model
 STATES = {
     "thick film": JournalState(ex=3e-6, ey=-1.2e-5, vx=1e-3, vy=-2e-3, omega_journal=OMEGA),
     "mid-plane contact": JournalState(ex=2e-6, ey=-2.48e-5, vx=-1e-3, vy=2e-3, wsx=0.05,

@@ -18,20 +18,18 @@ relative at this state; the numba coefficients agree with the numpy
 from __future__ import annotations
 
 import dataclasses
-import math
 import pickle
 import warnings
 
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C
 
 from crankdyn.bearings import (
-    CircumferentialGroove,
     GreenwoodTripp,
     JournalBearing,
     JournalState,
-    Oil,
     reynolds,
 )
 from crankdyn.bearings.reynolds import cavitation as cav_models
@@ -39,17 +37,6 @@ from crankdyn.bearings.reynolds import kernels
 from crankdyn.bearings.reynolds.assemble import Coefficients
 from crankdyn.errors import BearingError, SolverError
 
-C = 25e-6
-V6 = JournalBearing(
-    radius=0.03365,
-    length=0.02,
-    clearance=C,
-    grooves=(CircumferentialGroove(z=0.0, width=0.003, pressure=3e5, arc=(0.0, math.pi)),),
-)
-OIL = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
-OMEGA = 4500 * 2 * math.pi / 60
-DT = math.radians(1.0) / OMEGA  # 1 degree at 4500 rpm
-GRID = (21, 121)
 S0 = JournalState(ex=3.0e-6, ey=-1.9e-5, sx=5e-6, sy=-2e-6, vx=1.5e-3, vy=-2.5e-3,
                   omega_journal=OMEGA)
 S1 = JournalState(ex=3.6e-6, ey=-1.98e-5, sx=5.5e-6, sy=-2.5e-6, vx=1.6e-3, vy=-2.0e-3,

@@ -14,40 +14,17 @@ by up to three digits; observed differences are 1e-16..1e-13.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.linalg import lapack
+from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C, orbit_state
 
-from crankdyn.bearings import CircumferentialGroove, JournalBearing, JournalState, Oil, reynolds
+from crankdyn.bearings import JournalBearing, reynolds
 from crankdyn.bearings.reynolds import cavitation, kernels, lowrank
 from crankdyn.bearings.reynolds.assemble import Coefficients
 
-C, L = 25e-6, 0.02
-V6 = JournalBearing(  # the V6 main bearing of examples/v6_engine.toml
-    radius=0.03365, length=L, clearance=C,
-    grooves=(CircumferentialGroove(z=0.0, width=0.003, pressure=3e5, arc=(0.0, math.pi)),),
-)
-OIL = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
-OMEGA = 4500 * 2 * math.pi / 60
-DT = math.radians(1.0) / OMEGA
-GRID = (21, 121)
-
-
-def _orbit(n: int, omega: float = OMEGA) -> JournalState:
-    """Dynamically loaded journal (as tests/verification/test_bearings_reynolds_transient)."""
-    def pos(t):
-        eps = 0.65 + 0.2 * math.sin(3 * t)
-        ang = -0.5 * math.pi + 0.8 * math.sin(t)
-        return np.array([eps * C * math.cos(ang), eps * C * math.sin(ang)])
-
-    t = OMEGA * n * DT
-    x, v = pos(t), (pos(t + 1e-6) - pos(t - 1e-6)) / 2e-6 * OMEGA
-    tilt = np.array([0.1, -0.05]) * C / L * math.cos(t)
-    return JournalState(ex=x[0], ey=x[1], sx=tilt[0], sy=tilt[1], vx=v[0], vy=v[1],
-                        omega_journal=omega)
+_orbit = orbit_state
 
 
 def _system(omega: float = OMEGA):

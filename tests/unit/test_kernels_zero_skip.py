@@ -14,42 +14,20 @@ both build the same sums of the same products, so they must agree exactly.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from numba import njit
 from numpy.testing import assert_allclose, assert_array_equal
+from v6_film_cases import DT, OIL, V6, orbit_state
 
-from crankdyn.bearings import CircumferentialGroove, JournalBearing, JournalState, Oil, reynolds
+from crankdyn.bearings import reynolds
 from crankdyn.bearings.reynolds import cavitation, kernels, lowrank
 from crankdyn.block import stiffness
 from crankdyn.system.coupled import CoupledSystem
 from crankdyn.system.supports import LinearBearing, point_map
 
-C, L = 25e-6, 0.02
-V6 = JournalBearing(  # the V6 main bearing of examples/v6_engine.toml
-    radius=0.03365, length=L, clearance=C,
-    grooves=(CircumferentialGroove(z=0.0, width=0.003, pressure=3e5, arc=(0.0, math.pi)),),
-)
-OIL = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
-OMEGA = 4500 * 2 * math.pi / 60
-DT = math.radians(1.0) / OMEGA
 RTOL = 1e-12  # module docstring
-
-
-def _state(n: int) -> JournalState:
-    """Dynamically loaded journal (as tests/unit/test_bearings_reynolds_lowrank.py)."""
-    def pos(t):
-        eps = 0.65 + 0.2 * math.sin(3 * t)
-        ang = -0.5 * math.pi + 0.8 * math.sin(t)
-        return np.array([eps * C * math.cos(ang), eps * C * math.sin(ang)])
-
-    t = OMEGA * n * DT
-    x, v = pos(t), (pos(t + 1e-6) - pos(t - 1e-6)) / 2e-6 * OMEGA
-    tilt = np.array([0.1, -0.05]) * C / L * math.cos(t)
-    return JournalState(ex=x[0], ey=x[1], sx=tilt[0], sy=tilt[1], vx=v[0], vy=v[1],
-                        omega_journal=OMEGA)
+_state = orbit_state
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,45 @@
+"""The V6 main bearing of examples/v6_engine.toml and a dynamically loaded journal orbit,
+shared by the Reynolds unit tests (imported as a sibling module: not collected)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from crankdyn.bearings import (
+    CircumferentialGroove,
+    GreenwoodTripp,
+    JournalBearing,
+    JournalState,
+    Oil,
+)
+
+C, L = 25e-6, 0.02  # clearance [m], length [m]
+V6 = JournalBearing(  # without a contact model
+    radius=0.03365, length=L, clearance=C,
+    grooves=(CircumferentialGroove(z=0.0, width=0.003, pressure=3e5, arc=(0.0, math.pi)),),
+)
+#: the example's asperity contact: roughness 0.4 um, composite modulus steel on steel-backed
+CONTACT = GreenwoodTripp(sigma=0.4e-6, modulus=1.008e11)
+V6_CONTACT = dataclasses.replace(V6, contact=CONTACT)
+OIL = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
+OMEGA = 4500 * 2 * math.pi / 60  # 4500 rpm [rad/s]
+DT = math.radians(1.0) / OMEGA  # 1 degree at 4500 rpm
+GRID = (21, 121)
+
+
+def orbit_state(n: int, omega: float = OMEGA) -> JournalState:
+    """Journal state at step ``n`` of a loaded orbit: eccentricity ratio 0.45-0.85, tilted,
+    moving (velocities by central differences of the position)."""
+    def pos(t):
+        eps = 0.65 + 0.2 * math.sin(3 * t)
+        ang = -0.5 * math.pi + 0.8 * math.sin(t)
+        return np.array([eps * C * math.cos(ang), eps * C * math.sin(ang)])
+
+    t = OMEGA * n * DT
+    x, v = pos(t), (pos(t + 1e-6) - pos(t - 1e-6)) / 2e-6 * OMEGA
+    tilt = np.array([0.1, -0.05]) * C / L * math.cos(t)
+    return JournalState(ex=x[0], ey=x[1], sx=tilt[0], sy=tilt[1], vx=v[0], vy=v[1],
+                        omega_journal=omega)
