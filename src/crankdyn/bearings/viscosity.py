@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import special
@@ -143,17 +144,13 @@ class Oil:
         zqa = special.gammainccinv(a, special.gammaincc(a, zr) - q / k) / zr
         return ROELANDS_P0 * (zqa**a - 1.0)
 
+    @cached_property
     def _limit(self) -> tuple[float, float, float] | None:
         """(p_L, q(p_L), mu(p_L)/mu_0) or None without a limit (computed once per oil)."""
         if self.limiting_pressure is None:
             return None
-        try:
-            return self.__dict__["_limit_values"]
-        except KeyError:
-            pl = float(self.limiting_pressure)
-            lim = pl, float(self._q_law(np.array(pl))), math.exp(float(self._log_mu_ratio(pl)))
-            self.__dict__["_limit_values"] = lim  # a cache, not a field (frozen dataclass)
-            return lim
+        pl = float(self.limiting_pressure)
+        return pl, float(self._q_law(np.array(pl))), math.exp(float(self._log_mu_ratio(pl)))
 
     # ----------------------------------------------------------------- public
     def mu(self, p: np.ndarray) -> np.ndarray:
@@ -170,7 +167,7 @@ class Oil:
         p = np.asarray(p, dtype=float)
         if self.pressure_viscosity == 0.0:
             return p.copy()
-        lim = self._limit()
+        lim = self._limit
         if lim is None:
             return self._q_law(p)
         pl, ql, ml = lim
@@ -184,14 +181,11 @@ class Oil:
         q = np.asarray(q, dtype=float)
         if self.pressure_viscosity == 0.0:
             return q.copy(), np.ones_like(q)
-        lim = self._limit()
+        lim = self._limit
         if lim is None:
             p = self._p_law(q)
             return p, np.exp(self._log_mu_ratio(p))
         pl, ql, ml = lim
-        if q.size and float(q.max()) <= ql:  # the usual case: no q beyond q(p_L) (NaN: not)
-            p = self._p_law(q * (1.0 - 1e-15))
-            return p, np.exp(self._log_mu_ratio(np.minimum(p, pl)))
         p = self._p_law(np.minimum(q, ql) * (1.0 - 1e-15))
         dpdq = np.exp(self._log_mu_ratio(np.minimum(p, pl)))
         above = q > ql  # linear beyond the limit (rare: only the where-calls it needs)

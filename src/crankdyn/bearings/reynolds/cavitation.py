@@ -59,7 +59,7 @@ class Factorisation:
     def solve(self, rhs_nodes: np.ndarray, transpose: bool = False) -> np.ndarray:
         """Solve A x = b (or A^T x = b) for b given by node (n,) or (n, m); x by node."""
         if self.kind == "lu":
-            return self._solve_lu(rhs_nodes, transpose)
+            return lowrank.solve_by_node(self, rhs_nodes, transpose)
         b = np.zeros((rhs_nodes.shape[0], *rhs_nodes.shape[1:]))
         b[self.pos] = rhs_nodes
         return self._solve_lapack(b, transpose)[self.pos]
@@ -96,17 +96,6 @@ class Factorisation:
         if info != 0:
             raise SolverError(f"Reynolds back-substitution failed (LAPACK info {info})")
         return x
-
-    def _solve_lu(self, rhs_nodes: np.ndarray, transpose: bool) -> np.ndarray:
-        cols = rhs_nodes.reshape(rhs_nodes.shape[0], -1)
-        b = np.zeros((cols.shape[1], cols.shape[0]))  # one right-hand side per row
-        b[:, self.pos] = cols.T
-        if transpose:
-            kernels.lu_solve_transpose(self.factor, self.k, b)
-        else:
-            for q in range(b.shape[0]):
-                kernels.lu_solve(self.factor, self.k, b[q])
-        return np.ascontiguousarray(b[:, self.pos].T).reshape(rhs_nodes.shape)
 
 
 @dataclass(frozen=True, eq=False)

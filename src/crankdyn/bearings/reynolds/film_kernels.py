@@ -76,8 +76,9 @@ def film_coefficients_contact(clearance, kin, cos3, sin3, zn, zf, delta3, row_wi
     """
     nz, nt = zn.shape
     h0, sigma, scale, exponent, cutoff = contact
-    h, hr, dhr, lo, hi = _regularised_films(clearance, kin, cos3, sin3, zn, zf, delta3,
-                                            4.0 * h0 * h0)
+    h3 = _raw_films(clearance, kin, cos3, sin3, zn, zf, delta3)
+    hr, dhr, lo, hi = _regularised_films(h3, 4.0 * h0 * h0)
+    h = h3[0].copy()
     ok = lo > 0.0 and hi < np.inf  # h finite (a JournalState is): h_r is never NaN
     gb, gz, cb, sq0, sqr, hdot = _coefficients(hr, kin, cos3, sin3, zn, row_width, dx, dz, mu0,
                                                ubar, area, r_prev, inv_dt)
@@ -96,13 +97,11 @@ def film_coefficients_contact(clearance, kin, cos3, sin3, zn, zf, delta3, row_wi
 
 
 @njit(cache=True)
-def _regularised_films(clearance, kin, cos3, sin3, zn, zf, delta3, four_h0sq):
-    """Raw nodal film (nz, nt) and the regularised films h_r with dh_r/dh at nodes, east
-    and north faces (3, nz, nt; :func:`crankdyn.bearings.contact.regularised_film`), with
-    the smallest and largest h_r. The raw face films are not kept."""
-    nz, nt = zn.shape
-    ex, ey, sx, sy = kin[0], kin[1], kin[2], kin[3]
-    h = np.empty((nz, nt))
+def _regularised_films(h, four_h0sq):
+    """Regularised films h_r with dh_r/dh of the raw films ``h`` (3, nz, nt; nodes, east and
+    north faces, :func:`crankdyn.bearings.contact.regularised_film`), with the smallest and
+    largest h_r (the unused last north row is skipped)."""
+    _, nz, nt = h.shape
     hr = np.zeros((3, nz, nt))
     dhr = np.zeros((3, nz, nt))
     lo, hi = np.inf, 0.0
@@ -110,18 +109,14 @@ def _regularised_films(clearance, kin, cos3, sin3, zn, zf, delta3, four_h0sq):
         rows = nz - 1 if f == 2 else nz
         for i in range(rows):
             for j in range(nt):
-                zz = zf[i, j] if f == 2 else zn[i, j]  # film.film
-                x = clearance - (ex + sx * zz) * cos3[f, i, j] - (ey + sy * zz) * sin3[f, i, j]
-                x = x + delta3[f, i, j]
-                if f == 0:
-                    h[i, j] = x
+                x = h[f, i, j]
                 root = np.sqrt(x * x + four_h0sq)
                 v = 0.5 * (x + root)
                 hr[f, i, j] = v
                 dhr[f, i, j] = 0.5 * (1.0 + x / root)
                 lo = min(lo, v)
                 hi = max(hi, v)
-    return h, hr, dhr, lo, hi
+    return hr, dhr, lo, hi
 
 
 @njit(cache=True)
@@ -248,15 +243,6 @@ def contact_jacobian(area, cosb, sinb, z, dpc, sens):
     """(4, 4) derivative of the asperity resultants (Fx, Fy, Mx, My) by (ex, ey, sx, sy):
     :func:`resultants` of ``dpc * sens[d]`` (dp_c/dh dh/dx_d) for each column d."""
     out = np.zeros((4, 4))
-    nz, nt = dpc.shape
-    for i in range(nz):
-        for j in range(nt):
-            if dpc[i, j] == 0.0:
-                continue
-            for d in range(4):
-                wp = area[i, j] * (dpc[i, j] * sens[d, i, j])
-                out[0, d] -= wp * cosb[i, j]
-                out[1, d] -= wp * sinb[i, j]
-                out[2, d] += wp * z[i, j] * sinb[i, j]
-                out[3, d] -= wp * z[i, j] * cosb[i, j]
+    for d in range(4):
+        out[:, d] = resultants(area, cosb, sinb, z, dpc * sens[d])
     return out

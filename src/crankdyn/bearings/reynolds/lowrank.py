@@ -123,21 +123,27 @@ class LowRankFactorisation:
 
     def solve(self, rhs_nodes: np.ndarray, transpose: bool = False) -> np.ndarray:
         """Solve A x = b (or A^T x = b) for b given by node (n,) or (n, m); x by node."""
-        cols = rhs_nodes.reshape(rhs_nodes.shape[0], -1)
-        b = np.zeros((cols.shape[1], cols.shape[0]))  # one right-hand side per row
-        b[:, self.pos] = cols.T
-        if transpose:
-            self.solve_transpose_rows(b)
-        else:
-            for q in range(b.shape[0]):
-                b[q] = self.solve_banded(b[q])
-        return np.ascontiguousarray(b[:, self.pos].T).reshape(rhs_nodes.shape)
+        return solve_by_node(self, rhs_nodes, transpose)
 
     def _correct(self, y: np.ndarray) -> np.ndarray:
         """x = y - Z C^-1 E^T y for y = A_b^-1 b (y is not written)."""
         if not self.rank:
             return y.copy()
         return y - (self.c_inv @ y[self.nodes]) @ self.z_rows
+
+
+def solve_by_node(fac, rhs_nodes: np.ndarray, transpose: bool = False) -> np.ndarray:
+    """Solve with ``fac`` (``solve_banded`` / ``solve_transpose_rows`` in banded order) for
+    right-hand sides given by node, (n,) or (n, m); the solution by node."""
+    cols = rhs_nodes.reshape(rhs_nodes.shape[0], -1)
+    b = np.zeros((cols.shape[1], cols.shape[0]))  # one right-hand side per row
+    b[:, fac.pos] = cols.T
+    if transpose:
+        fac.solve_transpose_rows(b)
+    else:
+        for q in range(b.shape[0]):
+            b[q] = fac.solve_banded(b[q])
+    return np.ascontiguousarray(b[:, fac.pos].T).reshape(rhs_nodes.shape)
 
 
 def at_base(base: Factorisation, cav: np.ndarray, solution: np.ndarray) -> LowRankFactorisation:
