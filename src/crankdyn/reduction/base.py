@@ -12,7 +12,6 @@ singular stiffness is reported the same way everywhere.
 from __future__ import annotations
 
 import warnings
-import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -235,8 +234,8 @@ class Basis:
     info
         Read-only extras (shift used, number of vectors per level, ...).
     mass_gram
-        The ``TᵀMT`` that :meth:`checked` measured (read-only; ``None`` if not measured);
-        :meth:`project` hands out a copy of it for that same ``M`` instead of recomputing it.
+        The ``TᵀMT`` that :meth:`checked` measured (read-only; ``None`` if not measured), so
+        a caller that checked against the model's mass need not project it again.
     """
 
     T: Any
@@ -247,7 +246,6 @@ class Basis:
     rank: int | None = None
     info: Mapping[str, Any] = field(default_factory=dict)
     mass_gram: np.ndarray | None = field(default=None, repr=False)
-    _measured_mass: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for name in ("retained_dofs", "retained_columns"):
@@ -291,13 +289,12 @@ class Basis:
             retained_dofs=empty if retained_dofs is None else retained_dofs,
             retained_columns=empty if retained_columns is None else retained_columns,
             orthonormality_error=error, rank=rank, info=info or {},
-            mass_gram=G, _measured_mass=_weak(M),
+            mass_gram=G,
         )
 
     def __getstate__(self) -> dict[str, Any]:
-        """Pickle without the weak reference (a copy is re-measured by :meth:`project`)."""
+        """Pickle ``info`` as a dict (a read-only mapping proxy does not pickle)."""
         state = dict(self.__dict__)
-        state["_measured_mass"] = None
         state["info"] = dict(self.info)
         return state
 
@@ -321,17 +318,11 @@ class Basis:
 
     def project(
         self, M: Any, C: Any = None, K: Any = None
-    ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
-        """Reduced ``(TᵀMT, TᵀCT, TᵀKT)`` (``None`` where the input is ``None``), symmetrised.
-
-        ``TᵀMT`` of the very ``M`` object :meth:`checked` measured is a copy of
-        :attr:`mass_gram` (matrices are never changed in place, DESIGN.md "Immutability").
-        """
-        self._check_rows(M, "M")
-        measured = self._measured_mass() if self._measured_mass is not None else None
-        if self.mass_gram is not None and measured is M:
-            Mr = self.mass_gram.copy()
-        else:
+    ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
+        """Reduced ``(TᵀMT, TᵀCT, TᵀKT)`` (``None`` where the input is ``None``), symmetrised."""
+        Mr = None
+        if M is not None:
+            self._check_rows(M, "M")
             Mr = gram(self.T, M)
         return Mr, _maybe_gram(self.T, C, self), _maybe_gram(self.T, K, self)
 
@@ -355,15 +346,6 @@ class Basis:
     def _check_rows(self, A: Any, name: str) -> None:
         if A.shape != (self.n_dof, self.n_dof):
             raise ConfigError(name, f"has shape {A.shape}, expected ({self.n_dof}, {self.n_dof})")
-
-
-def _weak(M: Any) -> Any:
-    """A weak reference to ``M`` (``None`` where the type has none): identifies the measured
-    matrix without keeping it alive."""
-    try:
-        return weakref.ref(M)
-    except TypeError:
-        return None
 
 
 def _maybe_gram(T: Any, A: Any, basis: Basis) -> np.ndarray | None:

@@ -236,7 +236,11 @@ def _assemble(structure, basis, names, dofs, info) -> ReducedModel:
         Mr, Kr, Cr = structure.mass, structure.stiffness, structure.damping
         columns = {n: dofs[n] for n in names}
     else:
-        Mr, Cr, Kr = basis.project(structure.mass, structure.damping, structure.stiffness)
+        # the bases are checked against the structure's mass: its TᵀMT is measured already
+        measured = basis.mass_gram is not None
+        Mr, Cr, Kr = basis.project(None if measured else structure.mass, structure.damping,
+                                   structure.stiffness)
+        Mr = np.array(basis.mass_gram) if measured else Mr
         start, columns = 0, {}
         for n in names:
             columns[n] = np.arange(start, start + dofs[n].size)

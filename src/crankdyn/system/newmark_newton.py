@@ -115,9 +115,14 @@ def residual_function(system, s, t1: float, M: np.ndarray,
     return residual
 
 
+def newton_operator(c_a, M, al, Ku, Cv, c_v) -> np.ndarray:
+    """Derivative of the HHT residual by ``u_{n+1}``: ``c_a M + (1 + alpha)(K + C c_v)``."""
+    return c_a * M + (1.0 + al) * (Ku + Cv * c_v[None, :])
+
+
 def newton_matrix(c_a, M, al, Ku, Cv, c_v, rel, r, h, cache):
     """Factorised Newton matrix of the iterate (kept in ``cache`` for modified Newton)."""
-    lu = factor(c_a * M + (1.0 + al) * (Ku + Cv * c_v[None, :]), rel, r)
+    lu = factor(newton_operator(c_a, M, al, Ku, Cv, c_v), rel, r)
     if cache is not None:
         cache.update(h=h, lu=lu)
     return lu

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
+from crankdyn.system.newmark_newton import newton_operator
+
 PREDICTORS = ("newmark", "linear")
 
 
@@ -164,7 +166,7 @@ def linear_start(system, s, h: float, alpha: float, M: np.ndarray, c_a: float,
                 g_step = g_step - h * lin.explicit_rate
     g_lin = s.g + g_step + lin.C @ (v_hist - s.v)
     rhs = M @ a_hist + (1.0 + alpha) * g_lin - alpha * s.g
-    J = c_a * M + (1.0 + alpha) * (lin.K + lin.C * c_v[None, :])
+    J = newton_operator(c_a, M, alpha, lin.K, lin.C, c_v)
     try:
         du = sla.lu_solve(sla.lu_factor(J, check_finite=True), -rhs)
     except (sla.LinAlgError, ValueError):
