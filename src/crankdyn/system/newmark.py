@@ -33,25 +33,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from crankdyn.errors import ConfigError, SolverError
-from crankdyn.system.newmark_newton import (
-    INCREMENT_GUARD,
-    LOCAL_MIN_RESIDUAL,
-    StepFailed,
-    converged,
-    damped_trial,
-    evaluate,
-    local_corrections,
-    massless_groups,
-    newton_matrix,
-    residual_function,
-)
-from crankdyn.system.newmark_predictor import (
-    PREDICTORS,
-    Linearisation,
-    linear_start,
-    linearise,
-    step_kinematics,
-)
+from crankdyn.system.newmark_newton import StepFailed, evaluate
+from crankdyn.system.newmark_predictor import PREDICTORS, Linearisation
+from crankdyn.system.newmark_step import State, frozen_array, one_step
 
 
 @runtime_checkable
@@ -146,20 +130,6 @@ class NewmarkOptions:
 
 
 @dataclass(frozen=True)
-class State:
-    """A converged state of the integration (arrays are read-only copies)."""
-
-    t: float
-    u: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    g: np.ndarray
-    u_prev: np.ndarray | None = None  # displacements one step back (BDF2 of massless rows)
-    h_prev: float | None = None       # size of the step that led here
-    linearisation: Linearisation | None = None   # tangent, force rate; None on yielded steps
-
-
-@dataclass(frozen=True)
 class Step:
     """One converged output step.
 
@@ -180,12 +150,6 @@ class Step:
     def t(self) -> float:
         """Time [s]."""
         return self.state.t
-
-
-def _frozen(x: np.ndarray) -> np.ndarray:
-    y = np.array(x, dtype=float)
-    y.setflags(write=False)
-    return y
 
 
 def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarray) -> State:
@@ -212,98 +176,14 @@ def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarr
             raise SolverError("singular mass matrix", angle=_angle(system, t0)) from exc
         if not np.all(np.isfinite(a0)):
             raise SolverError("singular mass matrix", angle=_angle(system, t0))
-    return State(t=float(t0), u=_frozen(u0), v=_frozen(v0), a=_frozen(a0), g=_frozen(g),
-                 linearisation=Linearisation(K=_frozen(Ku), C=_frozen(Cv)))  # rate unknown
+    lin = Linearisation(K=frozen_array(Ku), C=frozen_array(Cv))    # rate unknown
+    return State(t=float(t0), u=frozen_array(u0), v=frozen_array(v0), a=frozen_array(a0),
+                 g=frozen_array(g), linearisation=lin)
 
 
 def _angle(system: DynamicSystem, t: float) -> float | None:
     fn: Callable[[float], float] | None = getattr(system, "angle", None)
     return float(fn(t)) if fn is not None else None
-
-
-def _start(residual, system, s: State, h: float, opt: NewmarkOptions, M, c_a, c_v,
-           a_hist, v_hist, u_newmark):
-    """The start iterate, its residual evaluation and the fallback start: the linearly
-    implicit one where asked and available, with the Newmark predictor as fallback (taken
-    at once where the linear one fails to evaluate); else the Newmark one and None."""
-    if opt.predictor == "linear":
-        u = linear_start(system, s, h, opt.alpha, M, c_a, c_v, a_hist, v_hist)
-        if u is not None:
-            try:
-                return u, residual(u), u_newmark
-            except StepFailed:
-                pass
-    return u_newmark, residual(u_newmark), None
-
-
-def _accepted(system: DynamicSystem, s: State, t1: float, u, v, a, g, Ku, Cv,
-              opt: NewmarkOptions) -> State:
-    """The converged state (with its linearisation for the linear predictor)."""
-    lin = linearise(system, s, t1, u, v, g, Ku, Cv) if opt.predictor == "linear" else None
-    return State(t=t1, u=_frozen(u), v=_frozen(v), a=_frozen(a), g=_frozen(g), u_prev=s.u,
-                 h_prev=t1 - s.t, linearisation=lin)
-
-
-def _one_step(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
-              cache: dict | None = None) -> tuple[State, int, float]:
-    """One HHT/Newmark step of size ``h`` from ``s``; Newton on ``u_{n+1}``.
-
-    Full Newton; with ``cache`` (``reuse_jacobian``) an earlier step's factorised matrix is
-    tried first and refreshed when the residual contracts by less than 0.3 (modified
-    Newton). Trial iterates whose forces fail are pulled back (:func:`damped_trial`). A
-    system with ``settled`` must report its state settled. ``predictor``,
-    ``increment_test``, ``local_film_steps``: :class:`NewmarkOptions`.
-    """
-    M = np.asarray(system.mass_matrix, float)
-    al, t1, massless = opt.alpha, s.t + h, ~np.any(M != 0.0, axis=1)
-    kinematics, c_a, c_v, u, a_hist, v_hist = step_kinematics(s, h, opt, massless)
-    u_step = np.linalg.norm(h * s.v) + np.linalg.norm(0.5 * h * h * s.a)
-    residual = residual_function(system, s, t1, M, al, kinematics)
-    u, (a, v, g, Ku, Cv, r, rel), fallback = _start(residual, system, s, h, opt, M, c_a,
-                                                    c_v, a_hist, v_hist, u)
-    lu = cache["lu"] if cache and abs(cache["h"] - h) <= 1e-9 * h else None
-    fresh, last_du = lu is None, np.inf
-    settled = getattr(system, "settled", None)
-    groups = massless_groups(Ku, Cv, massless) if opt.local_film_steps else []
-    for it in range(opt.max_iter + 1):
-        if groups and rel > LOCAL_MIN_RESIDUAL:
-            u1, res1 = local_corrections(residual, u, (a, v, g, Ku, Cv, r, rel), groups,
-                                         c_v, al)
-            if u1 is not u:
-                u, (a, v, g, Ku, Cv, r, rel) = u1, res1
-                lu, fresh = (lu if cache is not None else None), False
-        newton_du = None
-        if opt.increment_test and opt.rtol < rel <= INCREMENT_GUARD * opt.rtol:
-            if lu is None:
-                lu, fresh = newton_matrix(c_a, M, al, Ku, Cv, c_v, rel, r, h, cache), True
-            if fresh:                  # the next increment: this iterate's error estimate
-                newton_du = sla.lu_solve(lu, -r)
-                last_du = float(np.linalg.norm(newton_du))
-        if converged(rel, last_du, u, max(np.linalg.norm(u - s.u), u_step, 1e-300), opt) and (
-                settled is None or settled(t1, u, v)):
-            return _accepted(system, s, t1, u, v, a, g, Ku, Cv, opt), it, rel
-        if it == opt.max_iter:
-            break
-        if lu is None:
-            lu, fresh = newton_matrix(c_a, M, al, Ku, Cv, c_v, rel, r, h, cache), True
-        try:
-            du, trial = damped_trial(residual, u, sla.lu_solve(lu, -r) if newton_du is None
-                                     else newton_du, rel, fresh)
-        except StepFailed as exc:
-            raise StepFailed(exc.reason, rel, r) from exc
-        if fallback is not None and trial[-1] > rel:   # Newton moves away from the linear
-            u, (a, v, g, Ku, Cv, r, rel), fallback = fallback, residual(fallback), None
-            lu, fresh, last_du = (lu if cache is not None else None), False, np.inf
-            continue                                   # start: from the Newmark one instead
-        fallback = None
-        if not fresh and trial[-1] > 0.3 * rel:
-            lu = None                                      # stale matrix: refactor here
-            continue
-        last_du = float(np.linalg.norm(du))
-        u, (a, v, g, Ku, Cv, r, rel) = u + du, trial
-        lu = lu if cache is not None else None   # full Newton: the new iterate's tangent
-        fresh = False
-    raise StepFailed(f"Newton did not converge in {opt.max_iter} iterations", rel, r)
 
 
 def _advance(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
@@ -317,7 +197,7 @@ def _advance(system: DynamicSystem, s: State, h: float, opt: NewmarkOptions,
     begin = getattr(system, "begin_step", None)
     step_sys = system if begin is None else begin(s.t, s.u, s.v, h)
     try:
-        s1, its, rel = _one_step(step_sys, s, h, opt, cache)
+        s1, its, rel = one_step(step_sys, s, h, opt, cache)
         return s1, its, 0, rel, step_sys
     except StepFailed as exc:
         if depth >= opt.max_cuts:
