@@ -155,6 +155,12 @@ class Step:
 def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarray) -> State:
     """State at ``t0`` with the acceleration from the equations (zero on massless rows).
 
+    The velocities of massless rows are not initial data: a massless damper node moves as
+    its equation demands. Where the massless rows' damping block ``dg/dv`` is regular,
+    their velocities are solved from their equations at ``(u0, v0)``
+    (:func:`consistent_massless_velocity`); an inconsistent ``v0`` would otherwise enter
+    the acceleration of the rows with mass and leave a first-order error behind.
+
     Raises
     ------
     SolverError
@@ -162,11 +168,12 @@ def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarr
     """
     M = np.asarray(system.mass_matrix, dtype=float)
     u0, v0 = np.asarray(u0, float), np.asarray(v0, float)
+    massless = ~np.any(M != 0.0, axis=1)
     try:
-        g, Ku, Cv = evaluate(system, t0, u0, v0)
+        v0, (g, Ku, Cv) = consistent_massless_velocity(system, t0, u0, v0, massless)
     except StepFailed as exc:
         raise SolverError(f"initial state: {exc.reason}", angle=_angle(system, t0)) from exc
-    massive = np.flatnonzero(np.any(M != 0.0, axis=1))
+    massive = np.flatnonzero(~massless)
     a0 = np.zeros_like(u0)
     if massive.size:
         try:
@@ -179,6 +186,53 @@ def initial_state(system: DynamicSystem, t0: float, u0: np.ndarray, v0: np.ndarr
     lin = Linearisation(K=frozen_array(Ku), C=frozen_array(Cv))    # rate unknown
     return State(t=float(t0), u=frozen_array(u0), v=frozen_array(v0), a=frozen_array(a0),
                  g=frozen_array(g), linearisation=lin)
+
+
+def consistent_massless_velocity(system: DynamicSystem, t0: float, u0: np.ndarray,
+                                 v0: np.ndarray, massless: np.ndarray,
+                                 max_iter: int = 10) -> tuple[np.ndarray, tuple]:
+    """``v0`` with the massless rows' velocities solved from ``g_m(t0, u0, v) = 0``.
+
+    Newton on those velocities with their damping block ``dg_m/dv_m``, while it reduces
+    ``|g_m|`` (by half at least) and until it is at round-off of the force level. Where
+    that block is singular (massless rows with a spring and no damper: their constraint is
+    on ``u``, not ``v``) or there are no massless rows, ``v0`` is returned unchanged.
+
+    Returns
+    -------
+    tuple
+        The velocities (a new array) and ``(g, dg/du, dg/dv)`` evaluated there.
+
+    Raises
+    ------
+    StepFailed
+        Where the forces cannot be evaluated at ``(t0, u0, v0)``.
+    """
+    v = np.array(v0, dtype=float)
+    forces = evaluate(system, t0, u0, v)
+    rows = np.flatnonzero(massless)
+    if rows.size == 0:
+        return v, forces
+    for _ in range(max_iter):
+        g, Ku, Cv = forces
+        r = float(np.linalg.norm(g[rows]))
+        level = np.linalg.norm(g) + np.linalg.norm(Ku @ u0) + np.linalg.norm(Cv @ v)
+        if r <= 64 * np.finfo(float).eps * level:
+            break
+        try:
+            dv = np.linalg.solve(Cv[np.ix_(rows, rows)], -g[rows])
+        except np.linalg.LinAlgError:
+            break
+        trial = v.copy()
+        trial[rows] += dv
+        try:
+            trial_forces = evaluate(system, t0, u0, trial)
+        except StepFailed:
+            break
+        if not np.all(np.isfinite(dv)) or np.linalg.norm(trial_forces[0][rows]) > 0.5 * r:
+            break
+        v, forces = trial, trial_forces
+    return v, forces
 
 
 def _angle(system: DynamicSystem, t: float) -> float | None:
