@@ -57,55 +57,10 @@ vertical load moved along the bearing makes; the "horizontal" moment is M_y.
 Without ``fast`` the model's own bearings, step and cycle count are used, except that the
 hydrodynamics study's "on" case uses Reynolds bearings whatever the model has.
 
-Film bearings (``fast=False``), V6 (``examples/v6_engine.toml``: Reynolds 11 x 72,
-Swift-Stieber; measured at 4 deg instead of the model's 1 deg to keep a case under ~2 min;
-the uniform case's 4 deg cycle-to-cycle floor is 2.5-3.4e-3):
-
-* **Fig. 12, k(beta).** With the V6's undamped block the k(beta) case does not become
-  periodic, and more cycles do not help: it is not a slowly decaying transient and not a
-  periodic-check artefact. Without the slow-mode jump of :mod:`crankdyn.system.run` the
-  cycle differences fall 0.94, 0.43, 0.21, 0.15, 0.059, 0.040, 0.014 and then stay at
-  0.015-0.040 (cycles 8-14; cycle n vs n-2 alike, so no period doubling): a bounded,
-  self-sustained, non-periodic oscillation on top of the cycle, with the bearing-2 peak F_y
-  steady at 31.3-32.2 kN (2 deg: 35.8-37.1 kN) against 22.2 kN uniform -- higher, not lower.
-  With the jump (the plain run) 10 cycles end at 3.8e-2. The uniform case, same bearings and
-  block, is periodic to its 4 deg floor 3.4e-3 after 5 cycles, so the k(beta) support -- the
-  stiffness +-50 % around the bore, taken at the previous step's reaction and turning with
-  it -- feeds the 0.9 %-damped shaft-on-block modes (280-820 Hz, coupled modes of the run);
-  the orthotropic law (conservative, but switching k_Y 150,000 / 50,000 N/mm with the sign
-  of the vertical reaction) is worse (0.22 after 10 cycles). The film adds little damping to
-  those modes: it sits in series with the 100,000 N/mm block (loss factor ~k / (omega
-  c_film) ~ 1-2 %). The block damping settles it: with ``block.damping = 1e4`` N s/m (modes
-  1.6-9 % damped) both cases are periodic to 2.5e-3 after 3-4 cycles and the k(beta) case
-  lowers the bearing-2 peak vertical load 22.93 -> 20.74 kN (-2.19 kN; 2 deg: 22.76 -> 20.42
-  kN; seed ~-3000 N; springs: -2.38 kN), while the horizontal moment M_y rises 3.92 -> 4.62
-  N m (seed: ~4 N m lower; not reproduced, as with springs). The sign of the trend depends
-  on that damping (4 deg, with the jump, bearing-2 peak F_y uniform -> k(beta)): undamped
-  22.2 -> 31.9 kN (not periodic), 2e3 N s/m 22.47 -> 27.04 kN, 5e3 N s/m 23.15 kN (uniform
-  22.5-22.9), 1e4 N s/m 22.93 -> 20.74 kN (all three periodic to < 4e-3). The seed's
-  reduction is presumably the quasi-static one (the softer cap sheds load to the
-  neighbouring bearings) and needs the k(beta) modulation's dynamic pumping damped out; the
-  fast variant's -2.38 kN rests on its :data:`FAST_BLOCK_DAMPING` too.
-  ``tests/verification/test_studies_film.py``.
-* **Fig. 13, misboring.** The misboring is a pure translation of bore 3's three points
-  (CRANKSYM §3.5: the other bores "lie on a straight line"), so by eq. (33)-(34b) it acts as
-  the force ``K^b U_o^b`` -- k/6, 2k/3, k/6 times 0.1 mm, resultant 10 kN at bearing 3's
-  centre and no moment about it; bearing 4 feels it only through the shaft's deflection
-  ``w`` and slope ``s`` there: ``dF ~ k dw``, ``dM ~ k L^2 / 12 ds`` (supports of span L).
-  The extra reaction's resultant then lies ``dM / dF ~ (L^2 / 12) ds / dw``, with ``ds / dw
-  ~ 1 / l`` for the 108 mm bearing pitch l, i.e. ~L^2 / (12 l) = 0.3 mm from the centre
-  (measured ds / dw ~ 1.5 / l) -- as for the engine loads, whose resultant stays within 0.5
-  mm of the centre of the 20 mm bearing. Measured (springs, fast): at bearing 4 the mean
-  reaction changes dF_y = -2.03 kN, dM_x = -0.93 N m (located 0.46 mm off centre), the
-  largest changes over the cycle are 8 % of the force peak (F_y) and 13 % of the moment peak
-  (M_x), and the resultant's location where |F| >= half its peak stays within 0.36 -> 0.31
-  mm of the centre. Reynolds (4 deg, 6 cycles): dF_y = -2.10 kN, dM_x = -0.90 N m (0.43 mm),
-  curves 8 % (F_y) and 22 % (M_x), location within 0.46 -> 0.42 mm. The moment changes more
-  than the force relative to its own size, but the resultant is not "substantially moved
-  along the bearing length" (that needs ``ds / dw ~ 6 / L``, a shaft bending on the scale of
-  the bearing length). The seed's sentence is therefore not reproduced, and is not forced: a
-  tilted-bore reading (bores 2 and 4 following a line through bore 3) contradicts "all the
-  other bearings ... lie on a straight line".
+Film bearings (``fast=False``): the measured V6 results of Figs. 12 and 13 with Reynolds
+bearings -- Fig. 12 needs a damped block to settle, Fig. 13's resultant stays within
+0.5 mm of the bearing centre -- with their derivations are in ``docs/studies.md``
+(``tests/verification/test_studies_film.py``).
 """
 
 from __future__ import annotations
