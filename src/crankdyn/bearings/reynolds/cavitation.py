@@ -55,6 +55,7 @@ class Factorisation:
     pivots: np.ndarray | None
     k: int
     pos: np.ndarray
+    extents: np.ndarray | None = None  # "lu": (3, n) nonzero extents of the factor rows
 
     def solve(self, rhs_nodes: np.ndarray, transpose: bool = False) -> np.ndarray:
         """Solve A x = b (or A^T x = b) for b given by node (n,) or (n, m); x by node."""
@@ -67,13 +68,13 @@ class Factorisation:
     def solve_banded(self, rhs: np.ndarray) -> np.ndarray:
         """Solve A x = b for one right-hand side in banded order (n,); x in banded order."""
         if self.kind == "lu":
-            return kernels.lu_solve(self.factor, self.k, rhs.copy())
+            return kernels.lu_solve(self.factor, self.k, rhs.copy(), self.extents)
         return self._solve_lapack(rhs, False)
 
     def solve_transpose_rows(self, b: np.ndarray) -> np.ndarray:
         """Solve A^T x = b in place for right-hand sides b (m, n), one per row, banded order."""
         if self.kind == "lu":
-            return kernels.lu_solve_transpose(self.factor, self.k, b)
+            return kernels.lu_solve_transpose(self.factor, self.k, b, self.extents)
         b[:] = self._solve_lapack(b.T, True).T
         return b
 
@@ -81,7 +82,7 @@ class Factorisation:
         """Solve A x = b in place for right-hand sides b (m, n), one per row, banded order;
         ``start[q]`` is the first nonzero of ``b[q]`` (used by the band LU)."""
         if self.kind == "lu":
-            return kernels.lu_solve_rows(self.factor, self.k, b, start)
+            return kernels.lu_solve_rows(self.factor, self.k, b, start, self.extents)
         b[:] = self._solve_lapack(b.T, False).T
         return b
 
@@ -235,9 +236,10 @@ def _jfo_factor(fields: lowrank.JfoFields, pos: np.ndarray, cav_g: np.ndarray, r
     args = fields.assembly_args(cav_g)
     band = kernels.assemble_jfo(*args)
     u = rhs.copy()
-    if kernels.lu_factor(band, k, u) < 0:
-        fac = Factorisation("lu", band, None, k, pos)
-        u = kernels.lu_back_substitute(band, k, u)
+    extents = np.empty((3, band.shape[0]), dtype=np.int64)
+    if kernels.lu_factor(band, k, u, extents) < 0:
+        fac = Factorisation("lu", band, None, k, pos, extents)
+        u = kernels.lu_back_substitute(band, k, u, extents)
         return lowrank.at_base(fac, cav_g, u), u
     band = kernels.assemble_jfo(*args)  # lu_factor overwrote the first one
     ab = kernels.to_gbtrf(band, k).T
