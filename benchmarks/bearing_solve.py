@@ -279,7 +279,8 @@ def main() -> None:
         "threads": os.environ.get("OMP_NUM_THREADS"),
         "numba": {
             "first_call_s": single["first_solve_in_process_s"],
-            "note": "kernels in crankdyn.bearings.reynolds.kernels, @njit(cache=True): the "
+            "note": "kernels in crankdyn.bearings.reynolds (kernels, band_lu, film_kernels), "
+                    "@njit(cache=True): the "
                     "first call loads them from the cache (compiles when it is cold)",
         },
         "v6_single_state": single,

@@ -29,7 +29,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from v6_film_cases import DT, GRID, OIL, V6, orbit_state
 
 from crankdyn.bearings import reynolds
-from crankdyn.bearings.reynolds import cavitation, kernels, lowrank
+from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
 
 RTOL_LAPACK = 1e-12  # relative to max|x|: module docstring
 RTOL_FULL_BAND = 1e-14  # same sums over shorter ranges: module docstring
@@ -37,7 +37,7 @@ RTOL_FULL_BAND = 1e-14  # same sums over shorter ranges: module docstring
 
 def _to_band(dense: np.ndarray, k: int) -> np.ndarray:
     n = dense.shape[0]
-    band = np.zeros((n, 2 * k + 1 + kernels.PAD))
+    band = np.zeros((n, 2 * k + 1 + band_lu.PAD))
     for r in range(n):
         for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
             band[r, c - r + k] = dense[r, c]
@@ -118,7 +118,7 @@ def _assert_conservative(lu: np.ndarray, k: int, extents: np.ndarray) -> None:
 def _factor(band: np.ndarray, k: int):
     lu = band.copy()
     extents = np.full((3, band.shape[0]), -7, dtype=np.int64)  # every entry must be written
-    assert kernels.lu_factor(lu, k, None, extents) == -1
+    assert band_lu.lu_factor(lu, k, None, extents) == -1
     return lu, extents
 
 
@@ -128,21 +128,21 @@ def _check_solves(dense, lu, k, extents, b):
     ref = sla.lu_solve(lapack_lu, b.T).T
     ref_t = sla.lu_solve(lapack_lu, b.T, trans=1).T
     start = _first_nonzero(b)
-    rows = kernels.lu_solve_rows(lu, k, b.copy(), start, extents)
+    rows = band_lu.lu_solve_rows(lu, k, b.copy(), start, extents)
     _assert_close(rows, ref, RTOL_LAPACK)
-    _assert_close(rows, kernels.lu_solve_rows(lu, k, b.copy(), start), RTOL_FULL_BAND)
+    _assert_close(rows, band_lu.lu_solve_rows(lu, k, b.copy(), start), RTOL_FULL_BAND)
     for q in range(b.shape[0]):
-        one = kernels.lu_solve(lu, k, b[q].copy(), extents)
+        one = band_lu.lu_solve(lu, k, b[q].copy(), extents)
         _assert_close(one, ref[q], RTOL_LAPACK)
-        _assert_close(one, kernels.lu_solve(lu, k, b[q].copy()), RTOL_FULL_BAND)
-    trans = kernels.lu_solve_transpose(lu, k, b.copy(), extents)
+        _assert_close(one, band_lu.lu_solve(lu, k, b[q].copy()), RTOL_FULL_BAND)
+    trans = band_lu.lu_solve_transpose(lu, k, b.copy(), extents)
     _assert_close(trans, ref_t, RTOL_LAPACK)
-    assert_array_equal(trans, kernels.lu_solve_transpose(lu, k, b.copy()))
+    assert_array_equal(trans, band_lu.lu_solve_transpose(lu, k, b.copy()))
     # the fused forward substitution of lu_factor, then the trimmed back substitution
     lu2, y, ext2 = _to_band(dense, k), b[0].copy(), np.empty_like(extents)
-    assert kernels.lu_factor(lu2, k, y, ext2) == -1
+    assert band_lu.lu_factor(lu2, k, y, ext2) == -1
     assert_array_equal(ext2, extents)
-    _assert_close(kernels.lu_back_substitute(lu2, k, y, ext2), ref[0], RTOL_LAPACK)
+    _assert_close(band_lu.lu_back_substitute(lu2, k, y, ext2), ref[0], RTOL_LAPACK)
 
 
 def test_random_band_extents_are_conservative_and_solves_match_lapack():
@@ -151,7 +151,7 @@ def test_random_band_extents_are_conservative_and_solves_match_lapack():
     assert np.linalg.cond(dense, 1) < 50.0  # premise of the tolerance
     lu, extents = _factor(_to_band(dense, k), k)
     _assert_conservative(lu, k, extents)
-    assert_array_equal(extents, kernels.lu_extents(lu, k))
+    assert_array_equal(extents, band_lu.lu_extents(lu, k))
     free = np.setdiff1d(np.arange(n - 1), dirichlet)
     rows = np.arange(n)
     assert_array_equal(extents[:, dirichlet], dirichlet + np.array([[0], [1], [0]]))
@@ -178,12 +178,12 @@ def test_an_extent_one_entry_too_short_changes_the_solution():
         r = int(np.flatnonzero(extents[2] > rows)[-1])
         short = extents.copy()
         short[end, r] += shift
-        bad = kernels.lu_solve(lu, k, b.copy(), short)
+        bad = band_lu.lu_solve(lu, k, b.copy(), short)
         assert np.abs(bad - ref).max() > 1e3 * RTOL_LAPACK * np.abs(ref).max()
     r = int(np.flatnonzero(extents[0] < rows)[0])
     short = extents.copy()
     short[0, r] += 1
-    bad = kernels.lu_solve_transpose(lu, k, b[None].copy(), short)[0]
+    bad = band_lu.lu_solve_transpose(lu, k, b[None].copy(), short)[0]
     ref_t = sla.lu_solve(sla.lu_factor(dense), b, trans=1)
     assert np.abs(bad - ref_t).max() > 1e3 * RTOL_LAPACK * np.abs(ref_t).max()
 
@@ -215,7 +215,7 @@ def test_v6_jfo_extents_are_conservative_and_solves_match_lapack(v6_jfo, case):
     band = kernels.assemble_jfo(*fields.assembly_args(cav))
     lu, extents = _factor(band, bm.k)
     _assert_conservative(lu, bm.k, extents)
-    assert_array_equal(extents, kernels.lu_extents(lu, bm.k))
+    assert_array_equal(extents, band_lu.lu_extents(lu, bm.k))
     rows = np.arange(bm.n)
     assert np.mean(extents[0] == rows) > 0.05  # rows with an empty L part (fill columns)
     _check_solves(_to_dense(band, bm.k), lu, bm.k, extents, _right_hand_sides(bm.n, 4))
@@ -226,7 +226,7 @@ def test_jfo_factorisation_carries_the_extents_of_its_factor(v6_jfo):
     low, u = cavitation._jfo_factor(fields, bm.pos, cav, rhs)
     base = low.base
     assert base.kind == "lu" and base.extents is not None
-    assert_array_equal(base.extents, kernels.lu_extents(base.factor, bm.k))
+    assert_array_equal(base.extents, band_lu.lu_extents(base.factor, bm.k))
     _assert_conservative(base.factor, bm.k, base.extents)
     dense = _to_dense(kernels.assemble_jfo(*fields.assembly_args(cav)), bm.k)
     ref = np.linalg.solve(dense, rhs)
@@ -248,9 +248,9 @@ def test_extents_of_the_wrong_shape_are_refused():
     dense, k, _ = _random_dense()
     band, n = _to_band(dense, k), dense.shape[0]
     with pytest.raises(ValueError, match=r"shape \(3, n\)"):
-        kernels.lu_factor(band.copy(), k, None, np.zeros((2, n), dtype=np.int64))
+        band_lu.lu_factor(band.copy(), k, None, np.zeros((2, n), dtype=np.int64))
     lu, extents = _factor(band, k)
     with pytest.raises(ValueError, match=r"shape \(3, n\)"):
-        kernels.lu_solve(lu, k, np.ones(n), extents[:, :-1].copy())
+        band_lu.lu_solve(lu, k, np.ones(n), extents[:, :-1].copy())
     with pytest.raises(ValueError, match=r"shape \(3, n\)"):
-        kernels.lu_solve_transpose(lu, k, np.ones((2, n)), extents[:2].copy())
+        band_lu.lu_solve_transpose(lu, k, np.ones((2, n)), extents[:2].copy())

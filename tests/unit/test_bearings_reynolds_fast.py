@@ -32,8 +32,8 @@ from crankdyn.bearings import (
     JournalState,
     reynolds,
 )
+from crankdyn.bearings.reynolds import band_lu, kernels
 from crankdyn.bearings.reynolds import cavitation as cav_models
-from crankdyn.bearings.reynolds import kernels
 from crankdyn.bearings.reynolds.assemble import Coefficients
 from crankdyn.errors import BearingError, SolverError
 
@@ -183,20 +183,20 @@ def test_no_pivot_band_lu_solves_and_transposed_solves_to_round_off():
         for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
             dense[r, c] = -rng.random()
     dense[np.arange(n), np.arange(n)] = 2.0 * k + 1.0  # column dominant: no swap needed
-    band = np.zeros((n, 2 * k + 1 + kernels.PAD))
+    band = np.zeros((n, 2 * k + 1 + band_lu.PAD))
     for r in range(n):
         for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
             band[r, c - r + k] = dense[r, c]
-    assert kernels.lu_factor(band, k) == -1
+    assert band_lu.lu_factor(band, k) == -1
     b = rng.random(n)
-    x = kernels.lu_solve(band, k, b.copy())
-    xt = kernels.lu_solve_transpose(band, k, np.vstack([b, 2 * b]))
+    x = band_lu.lu_solve(band, k, b.copy())
+    xt = band_lu.lu_solve_transpose(band, k, np.vstack([b, 2 * b]))
     # condition number ~10: round-off ~1e-15, 1e-12 is the margin
     assert_allclose(dense @ x, b, rtol=0, atol=1e-12)
     assert_allclose(dense.T @ xt.T, np.column_stack([b, 2 * b]), rtol=0, atol=1e-12)
     swap = band.copy()
     swap[1, k - 1] = 1e3  # entry below the first pivot larger than it: gbtrf would swap
-    assert kernels.lu_factor(swap, k) == 0
+    assert band_lu.lu_factor(swap, k) == 0
 
 
 @pytest.mark.parametrize("cavitation", ["jfo", "reynolds"])

@@ -21,7 +21,7 @@ from scipy.linalg import lapack
 from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C, orbit_state
 
 from crankdyn.bearings import JournalBearing, reynolds
-from crankdyn.bearings.reynolds import cavitation, kernels, lowrank
+from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
 from crankdyn.bearings.reynolds.assemble import Coefficients
 
 _orbit = orbit_state
@@ -174,8 +174,8 @@ def test_update_of_a_gbtrf_base_factorisation():
     cav = np.zeros(shape, dtype=bool)
     cav[2, 2:7] = True
     band = kernels.assemble_jfo(*fields.assembly_args(cav))
-    lu, piv, info = lapack.dgbtrf(kernels.to_gbtrf(band, bm.k).T, bm.k, bm.k)
-    assert info == 0 and kernels.lu_factor(band.copy(), bm.k) >= 0  # no-pivot LU refused
+    lu, piv, info = lapack.dgbtrf(band_lu.to_gbtrf(band, bm.k).T, bm.k, bm.k)
+    assert info == 0 and band_lu.lu_factor(band.copy(), bm.k) >= 0  # no-pivot LU refused
     base = cavitation.Factorisation("gen", lu, piv, bm.k, bm.pos)
     low = lowrank.at_base(base, cav, base.solve_banded(rhs))
     new_cav = cav.copy()
@@ -192,13 +192,13 @@ def test_update_of_a_gbtrf_base_factorisation():
 
 def test_force_and_jacobian_with_updates_match_refactorising_every_iteration(monkeypatch):
     calls = {"lu": 0}
-    factor = kernels.lu_factor
+    factor = band_lu.lu_factor
 
     def counting(*args):
         calls["lu"] += 1
         return factor(*args)
 
-    monkeypatch.setattr(kernels, "lu_factor", counting)
+    monkeypatch.setattr(band_lu, "lu_factor", counting)
 
     def run(cap):
         monkeypatch.setattr(lowrank, "MAX_RANK", cap)
@@ -232,6 +232,6 @@ def test_multi_rhs_band_solve_equals_single_solves():
     start = np.array([0, 700, bm.n - 5])
     for q in range(3):
         b[q, :start[q]] = 0.0  # zero before its first nonzero, as the start says
-    ref = np.stack([kernels.lu_solve(low.base.factor, bm.k, row.copy()) for row in b])
-    out = kernels.lu_solve_rows(low.base.factor, bm.k, b.copy(), start)
+    ref = np.stack([band_lu.lu_solve(low.base.factor, bm.k, row.copy()) for row in b])
+    out = band_lu.lu_solve_rows(low.base.factor, bm.k, b.copy(), start)
     assert_allclose(out, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())  # same sums

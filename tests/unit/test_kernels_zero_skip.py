@@ -1,6 +1,6 @@
 """Band-LU solves that skip exact zeros, and the kron-free constructions of the coupled system.
 
-``kernels.lu_solve_transpose`` skips the update of a solution entry that is exactly zero;
+``band_lu.lu_solve_transpose`` skips the update of a solution entry that is exactly zero;
 the result must equal the full-update kernel it replaced (``_transpose_full_update`` below,
 the previous code) bit for bit, since ``x - a * 0 = x``. All four solves are also checked
 against dense LAPACK solves of the assembled matrix. Tolerance 1e-12 of max|x|: both are
@@ -21,7 +21,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from v6_film_cases import DT, OIL, V6, orbit_state
 
 from crankdyn.bearings import reynolds
-from crankdyn.bearings.reynolds import cavitation, kernels, lowrank
+from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
 from crankdyn.block import stiffness
 from crankdyn.system.coupled import CoupledSystem
 from crankdyn.system.supports import LinearBearing, point_map
@@ -51,7 +51,7 @@ def factor():
         for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
             dense[r, c] = band[r, c - r + k]
     lu = band.copy()
-    assert kernels.lu_factor(lu, k) < 0  # the no-pivot LU accepts every pivot here
+    assert band_lu.lu_factor(lu, k) < 0  # the no-pivot LU accepts every pivot here
     lower = np.array([lu[r, c - r + k] for r in range(n) for c in range(max(r - k, 0), r)])
     assert np.mean(lower == 0.0) > 0.1  # exact-zero multipliers (23 % here: fill columns)
     return dense, lu, k, res.cav_grid.sum()
@@ -102,7 +102,7 @@ def test_transpose_solve_skipping_zeros_is_bit_identical_and_solves(factor):
     dense, lu, k, cavitated = factor
     assert cavitated > 100  # a film with a cavitated zone (fill columns present)
     b = _right_hand_sides(dense.shape[0], 6)
-    x = kernels.lu_solve_transpose(lu, k, b.copy())
+    x = band_lu.lu_solve_transpose(lu, k, b.copy())
     assert_array_equal(x, _transpose_full_update(lu, k, b.copy()))
     _assert_solves(x, np.linalg.solve(dense.T, b.T).T)
 
@@ -113,19 +113,19 @@ def test_solves_match_dense_lapack(factor):
     b = _right_hand_sides(n, 6)
     ref = np.linalg.solve(dense, b.T).T
     start = np.array([np.flatnonzero(row)[0] for row in b], dtype=np.int64)
-    _assert_solves(kernels.lu_solve_rows(lu, k, b.copy(), start), ref)
+    _assert_solves(band_lu.lu_solve_rows(lu, k, b.copy(), start), ref)
     for q in range(b.shape[0]):
-        _assert_solves(kernels.lu_solve(lu, k, b[q].copy()), ref[q])
+        _assert_solves(band_lu.lu_solve(lu, k, b[q].copy()), ref[q])
     # lu_factor with a right-hand side leaves y = L^-1 b for the back substitution
     lu2, y = dense_band_copy(dense, k), b[-1].copy()
-    assert kernels.lu_factor(lu2, k, y) < 0
-    _assert_solves(kernels.lu_back_substitute(lu2, k, y), ref[-1])
+    assert band_lu.lu_factor(lu2, k, y) < 0
+    _assert_solves(band_lu.lu_back_substitute(lu2, k, y), ref[-1])
 
 
 def dense_band_copy(dense: np.ndarray, k: int) -> np.ndarray:
     """Row-major band (n, 2k+1+PAD) of a dense banded matrix."""
     n = dense.shape[0]
-    band = np.zeros((n, 2 * k + 1 + kernels.PAD))
+    band = np.zeros((n, 2 * k + 1 + band_lu.PAD))
     for r in range(n):
         for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
             band[r, c - r + k] = dense[r, c]

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import lapack
 
-from crankdyn.bearings.reynolds import kernels, lowrank
+from crankdyn.bearings.reynolds import band_lu, kernels, lowrank
 from crankdyn.bearings.reynolds.assemble import (
     BandMap,
     Coefficients,
@@ -68,13 +68,13 @@ class Factorisation:
     def solve_banded(self, rhs: np.ndarray) -> np.ndarray:
         """Solve A x = b for one right-hand side in banded order (n,); x in banded order."""
         if self.kind == "lu":
-            return kernels.lu_solve(self.factor, self.k, rhs.copy(), self.extents)
+            return band_lu.lu_solve(self.factor, self.k, rhs.copy(), self.extents)
         return self._solve_lapack(rhs, False)
 
     def solve_transpose_rows(self, b: np.ndarray) -> np.ndarray:
         """Solve A^T x = b in place for right-hand sides b (m, n), one per row, banded order."""
         if self.kind == "lu":
-            return kernels.lu_solve_transpose(self.factor, self.k, b, self.extents)
+            return band_lu.lu_solve_transpose(self.factor, self.k, b, self.extents)
         b[:] = self._solve_lapack(b.T, True).T
         return b
 
@@ -82,7 +82,7 @@ class Factorisation:
         """Solve A x = b in place for right-hand sides b (m, n), one per row, banded order;
         ``start[q]`` is the first nonzero of ``b[q]`` (used by the band LU)."""
         if self.kind == "lu":
-            return kernels.lu_solve_rows(self.factor, self.k, b, start, self.extents)
+            return band_lu.lu_solve_rows(self.factor, self.k, b, start, self.extents)
         b[:] = self._solve_lapack(b.T, False).T
         return b
 
@@ -231,18 +231,18 @@ def _jfo_factor(fields: lowrank.JfoFields, pos: np.ndarray, cav_g: np.ndarray, r
     """LU of the JFO matrix at the set ``cav_g`` (as a rank-0 update) and the solution for
     ``rhs`` (banded order): no-pivot band LU (forward substitution in the same sweep), or
     LAPACK gbtrf (partial pivoting) where a pivot fails the threshold test of
-    :func:`kernels.lu_factor`."""
+    :func:`band_lu.lu_factor`."""
     k = fields.k
     args = fields.assembly_args(cav_g)
     band = kernels.assemble_jfo(*args)
     u = rhs.copy()
     extents = np.empty((3, band.shape[0]), dtype=np.int64)
-    if kernels.lu_factor(band, k, u, extents) < 0:
+    if band_lu.lu_factor(band, k, u, extents) < 0:
         fac = Factorisation("lu", band, None, k, pos, extents)
-        u = kernels.lu_back_substitute(band, k, u, extents)
+        u = band_lu.lu_back_substitute(band, k, u, extents)
         return lowrank.at_base(fac, cav_g, u), u
     band = kernels.assemble_jfo(*args)  # lu_factor overwrote the first one
-    ab = kernels.to_gbtrf(band, k).T
+    ab = band_lu.to_gbtrf(band, k).T
     lu, piv, info = lapack.dgbtrf(ab, k, k, overwrite_ab=1)
     if info != 0:
         raise SolverError(f"JFO system singular (LAPACK gbtrf info {info})")
