@@ -9,6 +9,10 @@ Reynolds solves per step (counted: new entries of the bearing adapters' solve me
 cut sub-steps included).
 
     python benchmarks/v6_cycle.py [--degrees 720] [--pressure-viscosity 0] [--cavitation jfo]
+                                  [--bearing-threads 1]
+
+``--bearing-threads N`` solves the four bearings of an evaluation on N threads
+(:mod:`crankdyn.system.bearing_threads`; same results): the target is for one core.
 """
 
 from __future__ import annotations
@@ -77,6 +81,9 @@ def main() -> None:
                         help="Newton start iterate (default: the model's solver.predictor)")
     parser.add_argument("--no-local-steps", action="store_true",
                         help="no per-bearing local film steps (solver.local_film_steps)")
+    parser.add_argument("--bearing-threads", type=int, default=1,
+                        help="threads for the bearings' solves (solver.bearing_threads; the "
+                             "target is for 1: one core)")
     parser.add_argument("--held-sets", action="store_true",
                         help="hold the active set proposed by the last Newton iterate instead "
                              "of solving it to convergence at every iterate (the default)")
@@ -99,6 +106,7 @@ def main() -> None:
             update={"pressure_viscosity": args.pressure_viscosity})
     model = model.model_copy(update=updates)
     system, info = build_system(model)
+    system = dataclasses.replace(system, bearing_threads=args.bearing_threads)
     if args.held_sets:
         system = dataclasses.replace(system, bearings=tuple(
             dataclasses.replace(b, held_set=True) for b in system.bearings))
@@ -141,6 +149,7 @@ def main() -> None:
         "predictor": opts.predictor, "local_film_steps": opts.local_film_steps,
         "active_sets": "held" if args.held_sets else "exact",
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
+        "bearing_threads": args.bearing_threads,
     }
     print(json.dumps(out, indent=2))
 

@@ -112,6 +112,8 @@ CASES = [
     ("spring boundary without stiffness", _set("torsion.flywheel_boundary", "spring"),
      r"torsion\.stiffness: required for flywheel_boundary = 'spring'"),
     ("solver step too large", _set("solver.step", "30 deg"), r"solver\.step: must be <= 10"),
+    ("no bearing threads", _set("solver.bearing_threads", 0),
+     r"solver\.bearing_threads: must be >= 1"),
     ("synthetic gas without peak", _set("gas.peak_pressure", _DELETE),
      r"gas\.peak_pressure: required for model = 'synthetic'"),
     ("cylinder factors count", _set("gas.cylinder_factors", [1.0, 1.0]),

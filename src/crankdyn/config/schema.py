@@ -139,6 +139,11 @@ class SolverSpec(Spec):
     ``increment_test``: also accept an iterate whose next Newton increment is within the
     increment tolerance with the residual within 10 ``newton_tolerance`` (off: it relaxes
     the residual test).
+
+    ``bearing_threads``: threads that solve the film bearings of one evaluation side by side
+    (:mod:`crankdyn.system.bearing_threads`; results do not depend on it). 1 (default) keeps a
+    run on one core, as sweeps that run cases in parallel processes want; on a laptop, up to
+    the number of bearings or cores.
     """
 
     step: AngleDeg = Field(default=1.0, gt=0, le=10, description="crank-angle step [deg]")
@@ -156,6 +161,7 @@ class SolverSpec(Spec):
     predictor: Literal["linear", "newmark"] = "linear"
     local_film_steps: bool = True
     increment_test: bool = False
+    bearing_threads: int = Field(default=1, ge=1, le=64)
 
 
 class StressSectionSpec(Spec):

@@ -101,6 +101,12 @@ class ReynoldsBearing:
             self._memo.solver = held
         return held[1]
 
+    def concurrency_key(self) -> int:
+        """Identity of the mutable state a solve touches (the Reynolds solver, shared by
+        bearings of equal geometry): :mod:`crankdyn.system.bearing_threads` runs bearings
+        with equal keys one after another."""
+        return id(self._solver())
+
     def settled(self, z, zd, omega) -> bool:
         """Whether the solution at ``(z, zd)`` satisfies complementarity (its cavitation set
         is the converged one, not merely held). If not, that solution is forgotten, so the

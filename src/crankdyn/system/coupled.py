@@ -42,6 +42,7 @@ from crankdyn.block.stiffness import (
     reaction_directions,
 )
 from crankdyn.errors import ConfigError
+from crankdyn.system.bearing_threads import MAX_THREADS, evaluate_bearings
 from crankdyn.system.equilibrium import equilibrium
 from crankdyn.system.loading import LoadHistory, torsional_boundary
 from crankdyn.system.supports import (
@@ -120,6 +121,9 @@ class CoupledSystem:
         Block misboring ``U_o^b`` ``(6 n_b,)``, fixed frame [m].
     beta
         Lagged reaction directions for a ``k(beta)`` block [rad]; default the cap (-y).
+    bearing_threads
+        Threads for the bearings' solves within one evaluation
+        (:mod:`crankdyn.system.bearing_threads`); results do not depend on it.
     """
 
     mass: np.ndarray
@@ -136,6 +140,7 @@ class CoupledSystem:
     theta0: float = 0.0
     beta: np.ndarray | None = None
     load_scale: float = 1.0
+    bearing_threads: int = 1
 
     def __post_init__(self) -> None:
         nq = np.asarray(self.mass).shape[0]
@@ -161,6 +166,10 @@ class CoupledSystem:
                 raise ConfigError(f"bearings[{i}]", "must provide evaluate(z, z_dot, omega)")
         if not np.isfinite(self.omega):
             raise ConfigError("operating.speed", f"must be finite, got {self.omega}")
+        if not (isinstance(self.bearing_threads, int) and 1 <= self.bearing_threads
+                <= MAX_THREADS):
+            raise ConfigError("solver.bearing_threads", f"must be an integer in 1..{MAX_THREADS}"
+                              f", got {self.bearing_threads!r}")
         object.__setattr__(self, "bearings", tuple(self.bearings))
         object.__setattr__(self, "spans", spans)
         if self.block.varies_with_reaction and self.beta is None:
@@ -263,11 +272,11 @@ class CoupledSystem:
         p = np.zeros(6 * nb)
         dpe, dpd = np.zeros((6 * nb, 6 * nb)), np.zeros((6 * nb, 6 * nb))
         raw = []
-        for i, (brg, (z, zd)) in enumerate(zip(self.bearings, self._bearing_states(theta, e, ed),
-                                               strict=True)):
+        states = self._bearing_states(theta, e, ed)
+        forces = evaluate_bearings(self.bearings, states, self.omega, self.bearing_threads)
+        for i, ((z, zd), (f, dfz, dfzd)) in enumerate(zip(states, forces, strict=True)):
             sl = slice(6 * i, 6 * i + 6)
             B = self._maps[i]  # type: ignore[attr-defined]
-            f, dfz, dfzd = brg.evaluate(z, zd, self.omega)
             raw.append((z, zd, np.asarray(f, float)))
             BtS = self._maps_conj[i] @ T2  # type: ignore[attr-defined]
             p[sl] = BtS @ f

@@ -308,7 +308,8 @@ def build_system(model: Any) -> tuple[Any, dict[str, Any]]:
                            spans=spans, bearings=build_bearings(model, spans),
                            block=build_block(model), omega=float(model.operating.speed),
                            load=LoadHistory(angles, values, period=cycle),
-                           misboring=misboring_vector(model), bent=bent_vector(model))
+                           misboring=misboring_vector(model), bent=bent_vector(model),
+                           bearing_threads=model.solver.bearing_threads)
     info = {"n_reduced": int(M.shape[0]), "reduction": red.method, "steps_per_cycle": n_steps,
             "step": step, "cycle": cycle, "rdof_labels": rdof_labels(red, int(M.shape[0])),
             "map_angles": map_angles(model, cycle), "structure": structure, "reduced": red}

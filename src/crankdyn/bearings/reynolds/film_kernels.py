@@ -7,7 +7,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def adjoint_rhs(weight, cosb, sinb, z, keep, position, n):
     """Rows (Fx, Fy, Mx, My) of dF/dP in banded order, (4, n): ``weight`` A dp/dq at
     the nodes where ``keep``, zero elsewhere (cf. :func:`resultants`)."""
@@ -25,7 +25,7 @@ def adjoint_rhs(weight, cosb, sinb, z, keep, position, n):
     return b
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def band_to_grid(b, position, keep):
     """(m, n) banded vectors to (m, nz, nt) grid fields, zero where not ``keep``."""
     nz, nt = keep.shape
@@ -39,7 +39,7 @@ def band_to_grid(b, position, keep):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def film_coefficients(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx, dz, mu0,
                       ubar, area, r_prev, inv_dt):
     """Films and FV coefficients of a rigid-surface film in one pass (no contact model).
@@ -59,7 +59,7 @@ def film_coefficients(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx,
     return h, gb, gz, cb, sq0, sqr, hdot, hmin
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def film_coefficients_contact(clearance, kin, cos3, sin3, zn, zf, delta3, row_width, dx, dz,
                               mu0, ubar, area, r_prev, inv_dt, contact):
     """:func:`film_coefficients` of a film with Greenwood--Tripp contact, in one pass.
@@ -96,7 +96,7 @@ def film_coefficients_contact(clearance, kin, cos3, sin3, zn, zf, delta3, row_wi
     return h, hr, dhr, gb, gz, cb, sq0, sqr, hdot, pc, dpc, ok, n_contact
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _regularised_films(h, four_h0sq):
     """Regularised films h_r with dh_r/dh of the raw films ``h`` (3, nz, nt; nodes, east and
     north faces, :func:`crankdyn.bearings.contact.regularised_film`), with the smallest and
@@ -119,7 +119,7 @@ def _regularised_films(h, four_h0sq):
     return hr, dhr, lo, hi
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _raw_films(clearance, kin, cos3, sin3, zn, zf, delta3):
     """Films at nodes, east and north faces (3, nz, nt), :func:`crankdyn.bearings.film.film`
     (the north rows < nz - 1; row nz - 1 of the north film is 0)."""
@@ -136,7 +136,7 @@ def _raw_films(clearance, kin, cos3, sin3, zn, zf, delta3):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _coefficients(h, kin, cos3, sin3, zn, row_width, dx, dz, mu0, ubar, area, r_prev, inv_dt):
     """FV coefficients (gb, gz, cb, squeeze0, squeeze_r) and squeeze rate hdot of the films
     ``h`` (3, nz, nt) the solver sees (:func:`film_coefficients`)."""
@@ -178,7 +178,7 @@ def _coefficients(h, kin, cos3, sin3, zn, row_width, dx, dz, mu0, ubar, area, r_
     return gb, gz, cb, sq0, sqr, hdot
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def adjoint_jacobian(lam, p, r, rp, hdot, inv_dt, gb, gz, hr_e, hr_n, dhr_e, dhr_n, dhr_node,
                      se, sf, sn, row_width, area, ubar, east_upwind):
     """``-sum_n lam_n dR_n/dx_d``: the 4 x 8 force Jacobian from the adjoint ``lam``.
@@ -222,7 +222,7 @@ def adjoint_jacobian(lam, p, r, rp, hdot, inv_dt, gb, gz, hr_e, hr_n, dhr_e, dhr
     return jac
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def resultants(area, cosb, sinb, z, p):
     """(Fx, Fy, Mx, My) of the nodal pressure p on the journal: the trapezoid sums
     -sum A p cos, -sum A p sin, sum A p z sin, -sum A p z cos (z the node's axial place)."""
@@ -238,7 +238,7 @@ def resultants(area, cosb, sinb, z, p):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def contact_jacobian(area, cosb, sinb, z, dpc, sens):
     """(4, 4) derivative of the asperity resultants (Fx, Fy, Mx, My) by (ex, ey, sx, sy):
     :func:`resultants` of ``dpc * sens[d]`` (dp_c/dh dh/dx_d) for each column d."""

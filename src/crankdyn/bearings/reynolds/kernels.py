@@ -13,7 +13,7 @@ from numba import njit
 from crankdyn.bearings.reynolds.band_lu import PAD
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def jfo_setup(gb, gz, cb, squeeze0, squeeze_r, p_fixed, fixed, east_upwind):
     """Right-hand side and scaled fill columns of the JFO system on the grid.
 
@@ -62,7 +62,7 @@ def jfo_setup(gb, gz, cb, squeeze0, squeeze_r, p_fixed, fixed, east_upwind):
     return rhs, diag, sigma, cav_diag, cav_link, degenerate, bad
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def assemble_jfo(pos, fixed, gb, gz, diag, cav, cav_diag, cav_link, east_upwind, k, n):
     """Row-major band (n, 2k+1+PAD) of the JFO matrix from the grid fields.
 
@@ -101,7 +101,7 @@ def assemble_jfo(pos, fixed, gb, gz, diag, cav, cav_diag, cav_link, east_upwind,
     return band
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def grid_to_band(field, position, n):
     """Interior-node values of a grid field in banded order (n,)."""
     nz, nt = field.shape
@@ -112,7 +112,7 @@ def grid_to_band(field, position, n):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def jfo_new_set(u, cav, fixed, position):
     """Active-set update of the JFO iteration: a full-film node with P < 0 cavitates, a
     cavitated one with r < 0 (u > 0) refills. Returns the new set and how many changed."""
@@ -132,7 +132,7 @@ def jfo_new_set(u, cav, fixed, position):
     return new, changed
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def jfo_fields(u, cav, fixed, position, sigma, degenerate, p_fixed):
     """Grid fields (P, r) of the JFO unknowns u (banded order) at the set ``cav``."""
     nz, nt = cav.shape

@@ -206,7 +206,7 @@ def _z_rows(low, cells, ii, jj, cav, fields):
     return z_rows
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def column_deltas(pos, fixed, gb, gz, diag, cav_diag, cav_link, east_upwind, ii, jj, to_cav,
                   n):
     """Change (new minus old) of the JFO matrix column of nodes (ii, jj) when their set
@@ -243,7 +243,7 @@ def column_deltas(pos, fixed, gb, gz, diag, cav_diag, cav_link, east_upwind, ii,
     return out, start
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def backward_error(pos, fixed, gb, gz, diag, cav_diag, cav_link, east_upwind, cav, x, rhs):
     """Componentwise backward error max_i |b - A x|_i / (|A| |x| + |b|)_i of x (banded
     order) for the JFO matrix A at the set ``cav``, by its grid stencil (the rows of
