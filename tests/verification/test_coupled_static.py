@@ -235,3 +235,52 @@ def test_consistent_eccentricity_solves_the_film_rows_and_keeps_the_shaft():
     # spring split 40 um x 1/6 = 6.7 um is its upper bound); mid-plane, what the film sees
     e = sys_.eccentricity(1e-3, x1, v1)[0].reshape(3, 3, 2)
     assert -6.7e-6 < e[1, 1, 1] < -1e-6
+
+
+class _SteppedBearing:
+    """The cubic film plus a sawtooth of height ``jump`` [N] in F_y, one tooth per 0.1 nm
+    of e_y: a stand-in for a JFO film whose cavitation set flips between neighbours near
+    the solution. Its Jacobian (the smooth part's) cannot see the teeth, so Newton on the
+    film rows stalls at a residual of about ``jump``."""
+
+    def __init__(self, jump: float) -> None:
+        from test_coupled_dynamics import CubicBearing
+
+        self.smooth, self.jump = CubicBearing(c=2e3), jump
+
+    def evaluate(self, z, zd, omega):
+        f, dz, dzd = self.smooth.evaluate(z, zd, omega)
+        f = np.array(f, dtype=float)
+        f[1] += self.jump * ((z[1] / 1e-10) % 1.0)
+        return f, dz, dzd
+
+
+@pytest.mark.verification
+@pytest.mark.parametrize("jump, accepted", [(0.5, True), (5e3, False)])
+def test_consistent_eccentricity_keeps_a_stalled_start_only_near_consistency(jump, accepted):
+    """A stalled Newton returns its iterate where the film rows' residual is within
+    STALL_TOLERANCE (1e-3) of the load scale and raises SolverError naming the residual
+    where it is not."""
+    from test_coupled_dynamics import shaft_system
+
+    from crankdyn import block
+    from crankdyn.errors import SolverError
+    from crankdyn.system.coupled import LoadHistory
+    from crankdyn.system.start import STALL_TOLERANCE, consistent_eccentricity
+
+    nodes = ((0, 1, 2), (5, 6, 7), (10, 11, 12))
+    values = np.zeros((1, 78))
+    values[0, 1::6] = -1.2e3                      # a downward load on every node (y)
+    load = LoadHistory(angles=np.array([0.0]), values=values)   # (the load scale: 4.3 kN)
+    sys_ = shaft_system(12, nodes, [_SteppedBearing(jump)] * 3, block.springs(3, 1e8, 1e8),
+                        load, omega=300.0)
+    x, v = np.zeros(sys_.n), np.zeros(sys_.n)
+    x[1:78:6] = -1e-5                             # the shaft 10 um down: the films carry it
+    scale = np.linalg.norm(sys_.load(0.0)) + 1.0
+    if accepted:
+        x1, _ = consistent_eccentricity(sys_, x, v)
+        residual = np.linalg.norm(sys_.forces(0.0, x1, v)[0][78:])
+        assert 1e-8 * scale < residual <= STALL_TOLERANCE * scale   # stalled, yet kept
+    else:
+        with pytest.raises(SolverError, match="film eccentricities"):
+            consistent_eccentricity(sys_, x, v)

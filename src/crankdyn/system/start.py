@@ -100,16 +100,28 @@ def linear_start(system: Any, cycle: float, n_samples: int, rounds: int = 8):
     return lin, u, v, ratio
 
 
+#: Residual of the film rows, relative to the load, that a start may keep where Newton on
+#: the eccentricities stalls: a JFO film's cavitation set flips between neighbouring sets
+#: near the solution (V6, 21 x 121 JFO: stalls at 3e-4 of the load after 9 iterations), and
+#: the integrator's first steps settle the rest, its initial state balancing the film rows
+#: through their velocities (:func:`crankdyn.system.newmark.consistent_massless_velocity`).
+#: Measured on that V6 (``crankdyn.simulate``, 6 cycles): the run used to fall back to the
+#: rest start and ended 4.2e-3 off periodic; from the stalled start it ends 1.1e-3 off.
+STALL_TOLERANCE = 1e-3
+
+
 def consistent_eccentricity(system: Any, x: np.ndarray, v: np.ndarray, t: float = 0.0,
                             rtol: float = 1e-8, max_iter: int = 40) -> tuple[np.ndarray, ...]:
     """``(x, v)`` with the massless eccentricity rows (steps 5-6 of CRANKSYM §6,
     ``F^b + p(e, e') = 0``) solved for ``e`` with the real bearings, shaft state and rates
-    kept: the surrogate's ``e`` loads the films wrongly. Damped Newton on the ``e`` block.
+    kept: the surrogate's ``e`` loads the films wrongly. Damped Newton on the ``e`` block,
+    to ``rtol`` of the load; where it stalls (no descent, or out of iterations), the
+    iterate reached is returned if its residual is within :data:`STALL_TOLERANCE`.
 
     Raises
     ------
     SolverError
-        If no descent is found or it does not converge.
+        If no descent is found or it does not converge, above :data:`STALL_TOLERANCE`.
     """
     from crankdyn.errors import CrankdynError, SolverError
 
@@ -141,9 +153,13 @@ def consistent_eccentricity(system: Any, x: np.ndarray, v: np.ndarray, t: float 
                 pass
             lam *= 0.5
         else:
+            if res <= STALL_TOLERANCE * scale:
+                return x, np.array(v, dtype=float)
             raise SolverError("start state: no descent for the film eccentricities",
                               angle=system.angle(t), residual=res / scale)
         x, r, J, res = trial, r1, J1, res1
+    if res <= STALL_TOLERANCE * scale:
+        return x, np.array(v, dtype=float)
     raise SolverError("start state: film eccentricities did not converge",
                       angle=system.angle(t), residual=res / scale)
 
