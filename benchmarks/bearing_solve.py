@@ -213,13 +213,15 @@ def _transient_jfo(n_steps: int = 120, brg: JournalBearing | None = None,
     return out
 
 
-def _timed(fn, repeat: int) -> dict:
+def _timed(fn, repeat: int, prepare=None) -> dict:
     """Median and minimum wall and CPU (process) time [ms] of ``fn``; the CPU time leaves
-    out the time the process waits for a core on a shared machine."""
+    out the time the process waits for a core on a shared machine. With ``prepare``, each
+    call is ``fn(prepare())`` and only ``fn`` is timed."""
     wall, cpu = [], []
     for _ in range(repeat):
+        args = () if prepare is None else (prepare(),)
         t0, c0 = time.perf_counter(), time.process_time()
-        fn()
+        fn(*args)
         cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - t0)
     return {"median_ms": 1e3 * float(np.median(wall)), "min_ms": 1e3 * float(np.min(wall)),
@@ -246,7 +248,8 @@ def _v6_single_state(repeat: int = 300) -> dict:
         "first_solve_in_process_s": first,
         "force_and_jacobian": _timed(lambda: solver.force_and_jacobian(st, prev, dt), repeat),
         "solve": _timed(lambda: solver.solve(st, prev, dt), repeat),
-        "factorisation_floor_dpbtrf": _timed(lambda: _dpbtrf_floor((21, 121)), repeat),
+        "factorisation_floor_dpbtrf": _timed(_dpbtrf, repeat,
+                                             prepare=lambda: _floor_matrix((21, 121))),
     }
     try:
         held = _timed(lambda: solver.force_and_jacobian(st, prev, dt, guess=sol,
@@ -257,17 +260,24 @@ def _v6_single_state(repeat: int = 300) -> dict:
     return out
 
 
-def _dpbtrf_floor(grid: tuple[int, int]) -> None:
-    """One banded Cholesky of a Reynolds-sized SPD matrix (the floor of benchmarks/v6_cycle)."""
-    from scipy.linalg import lapack
-
+def _floor_matrix(grid: tuple[int, int]) -> np.ndarray:
+    """A Reynolds-sized SPD band (LAPACK lower storage, Fortran order: factorised in place,
+    no copy inside the timed call), the floor matrix of benchmarks/v6_cycle."""
     nz, nt = grid
     n, kd = (nz - 2) * nt, 2 * (nz - 2)
-    ab = np.zeros((kd + 1, n))
+    ab = np.zeros((kd + 1, n), order="F")
     ab[0] = 4.0 + 1e-3
     ab[1] = -1.0
     ab[nz - 2] = -1.0
-    lapack.dpbtrf(ab, lower=1, overwrite_ab=1)
+    return ab
+
+
+def _dpbtrf(ab: np.ndarray) -> None:
+    """One banded Cholesky (LAPACK dpbtrf) of ``ab`` in place."""
+    from scipy.linalg import lapack
+
+    _, info = lapack.dpbtrf(ab, lower=1, overwrite_ab=1)
+    assert info == 0
 
 
 def main() -> None:

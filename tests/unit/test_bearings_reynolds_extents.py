@@ -1,4 +1,4 @@
-"""Row extents of the no-pivot band LU (bearings/reynolds/kernels.py) and the solves that
+"""Row extents of the no-pivot band LU (bearings/reynolds/band_lu.py) and the solves that
 sweep only them.
 
 ``lu_factor`` records, per row, the first nonzero column of L and the first and last

@@ -25,7 +25,17 @@ update of row r starts right of a nonzero multiplier), so L keeps A's row envelo
 on cavitated rows that no fill column reaches. U rows fill to the band edge, but a fill
 column's row keeps its one far link only (uf = ul = r + k on most of a large cavitated
 zone). The solves sweep these ranges; skipping exact zeros leaves updates bit for bit.
-"""
+
+Pairs of pivots (:func:`_pair_step`): the update is bound by loads and stores of the
+target rows, not by arithmetic, so pivots p and p + 1 are eliminated together (row p + 1
+first by pivot p, then one pass per target row with both multipliers): each target row is
+read and written once per pair instead of once per pivot, and the pivot rows are read in
+place (no copy). On the V6 orbit's JFO matrices this takes a quarter off the factor time
+(benchmarks/reynolds_kernels.py). Only contraction to fused
+multiply-adds is allowed (``fastmath={"contract"}``, no reassociation), and each update is
+``(a - l1 u1) - l2 u2``, the order of two single steps, so the factor, the fused forward
+substitution and the extents are bit for bit those of one pivot at a time
+(tests/unit/test_bearings_reynolds_band_lu.py)."""
 
 from __future__ import annotations
 
@@ -36,7 +46,7 @@ PAD = 8
 PIVOT_THRESHOLD = 0.5  # u of the threshold pivoting test
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath={"contract"})
 def lu_factor(band, k, rhs=None, extents=None):
     """In-place LU without pivoting of the row-major band; -1 on success, else the first
     step whose pivot fails the threshold test (or is zero or not finite; the band and
@@ -45,61 +55,146 @@ def lu_factor(band, k, rhs=None, extents=None):
     With ``rhs`` (n,) the forward substitution L y = rhs is done in the same sweep (in
     place), leaving only :func:`lu_back_substitute` for the solution. With ``extents``
     (3, n) int64 the nonzero extents of the factor's rows are written there, as
-    :func:`lu_extents` gives them (on success). Each elimination update spans the pivot
-    row's nonzero U range only (widened to multiples of ``PAD``): the entries outside are
-    exact zeros, so no bit changes. The threshold test takes the largest entry below the
-    pivot from the multiplier loop itself (one pass over the column), so a failing step
-    is found after its updates."""
+    :func:`lu_extents` gives them (on success). Pivots are taken in pairs (module
+    docstring, :func:`_pair_step`); a pivot whose successor's pivot is zero or not finite,
+    and the last one of an odd n, go alone. Each update spans the pivot rows' nonzero U
+    ranges only (widened to multiples of ``PAD``): the entries outside are exact zeros, so
+    no bit changes. The threshold test takes the largest entry below each pivot from the
+    multiplier loop itself, so a failing step is found after its updates (and those of
+    its pair); the first failing step is returned either way. Contraction only
+    (``fastmath={"contract"}``): the no-NaN/inf assumptions of full fastmath would let
+    the compiler drop the ``isfinite`` test of the pivot."""
     n, w = band.shape
     flat = band.reshape(n * w)
-    pivot_row = np.zeros(k + PAD)
     if extents is not None:
         _check_extents(extents, n)
-    for p in range(n):
+    p = 0
+    while p < n:
         pp = p * w + k
         piv = flat[pp]
         if piv == 0.0 or not np.isfinite(piv):
             return p
-        last = min(p + k, n - 1)
-        ul = last  # row p of U is final: its nonzero range uf .. ul
-        while ul > p and flat[pp + ul - p] == 0.0:
-            ul -= 1
-        uf = p + 1
-        while uf < ul and flat[pp + uf - p] == 0.0:
-            uf += 1
-        if extents is not None:  # row p of L is final too: its first nonzero
-            lo = max(p - k, 0)
-            while lo < p and flat[pp + lo - p] == 0.0:
-                lo += 1
-            extents[0, p] = lo
-            extents[1, p] = uf
-            extents[2, p] = ul
+        uf, ul = _u_range(flat, pp, p, min(p + k, n - 1), extents, k)
         inv = 1.0 / piv
-        t0 = ((uf - p - 1) // PAD) * PAD  # update columns p+1+t0 .. p+t1
-        t1 = ((ul - p + PAD - 1) // PAD) * PAD
-        for t in range(t1 - t0):
-            pivot_row[t] = flat[pp + 1 + t0 + t]
         bp = rhs[p] if rhs is not None else 0.0
+        q = p + 1
         big = 0.0
-        for r in range(p + 1, last + 1):
-            o = r * w + p - r + k
-            a = flat[o]
-            if a == 0.0:  # zero multiplier (1/4..1/2 of them, fill columns): no work
-                continue
-            big = max(big, abs(a))
-            lval = a * inv
-            flat[o] = lval
-            if rhs is not None:
-                rhs[r] -= lval * bp
-            seg = flat[o + 1 + t0 : o + 1 + t1]  # unconditional: a branch here stops SIMD
-            for t in range(t1 - t0):
-                seg[t] -= lval * pivot_row[t]
-        if not (abs(piv) >= PIVOT_THRESHOLD * big):
+        if q < n:  # row q depends on pivot p: eliminate it first
+            big = _eliminate_row(flat, w, k, p, q, uf, ul, inv, bp, rhs)
+        piv_q = flat[q * w + k] if q < n else 0.0
+        if piv_q == 0.0 or not np.isfinite(piv_q):  # pivot p alone
+            for r in range(p + 2, min(p + k, n - 1) + 1):
+                big = max(big, _eliminate_row(flat, w, k, p, r, uf, ul, inv, bp, rhs))
+            if not (abs(piv) >= PIVOT_THRESHOLD * big):
+                return p
+            p += 1
+            continue
+        qq = q * w + k
+        uf_q, ul_q = _u_range(flat, qq, q, min(q + k, n - 1), extents, k)
+        bq = rhs[q] if rhs is not None else 0.0
+        big_p, big_q = _pair_step(flat, w, k, n, p, uf, ul, uf_q, ul_q, inv, 1.0 / piv_q,
+                                  bp, bq, rhs)
+        if not (abs(piv) >= PIVOT_THRESHOLD * max(big, big_p)):
             return p
+        if not (abs(piv_q) >= PIVOT_THRESHOLD * big_q):
+            return q
+        p += 2
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, inline="always")
+def _u_range(flat, pp, p, last, extents, k):
+    """Nonzero U range ``uf, ul`` of row p, final once pivot p is reached (pp: flat index
+    of its diagonal), as :func:`lu_extents` finds it; written to ``extents`` with the
+    row's first L column where they are given."""
+    ul = last
+    while ul > p and flat[pp + ul - p] == 0.0:
+        ul -= 1
+    uf = p + 1
+    while uf < ul and flat[pp + uf - p] == 0.0:
+        uf += 1
+    if extents is not None:
+        lo = max(p - k, 0)
+        while lo < p and flat[pp + lo - p] == 0.0:
+            lo += 1
+        extents[0, p] = lo
+        extents[1, p] = uf
+        extents[2, p] = ul
+    return uf, ul
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _eliminate_row(flat, w, k, p, r, uf, ul, inv, bp, rhs):
+    """Eliminate entry (r, p) with pivot row p (U range uf .. ul, 1/pivot ``inv``,
+    y_p = ``bp``): row r -= l row p, l = a_rp / a_pp stored at (r, p), and rhs[r] -= l
+    y_p. Returns |a_rp| for the threshold test; a zero a_rp costs nothing."""
+    o = r * w + p - r + k
+    a = flat[o]
+    if a == 0.0:
+        return 0.0
+    lval = a * inv
+    flat[o] = lval
+    if rhs is not None:
+        rhs[r] -= lval * bp
+    t0 = ((uf - p - 1) // PAD) * PAD
+    t1 = ((ul - p + PAD - 1) // PAD) * PAD
+    seg = flat[o + 1 + t0 : o + 1 + t1]
+    prow = flat[p * w + k + 1 + t0 : p * w + k + 1 + t1]
+    for t in range(t1 - t0):
+        seg[t] -= lval * prow[t]
+    return abs(a)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _pair_step(flat, w, k, n, p, uf, ul, uf_q, ul_q, inv_p, inv_q, bp, bq, rhs):
+    """Pivots p and q = p + 1 on rows q+1 .. q+k, row q already eliminated by pivot p:
+    for each row r both multipliers, l1 = a_rp / a_pp and l2 = (a_rq - l1 a_pq) / a_qq
+    (the entry (r, q) after step p), then one pass r -= l1 row p + l2 row q over the
+    union of the two U ranges right of column q, in the order of two single steps
+    (``(a - l1 u1) - l2 u2``, two fused multiply-adds: bit for bit two single steps).
+    Row q+k, out of pivot p's reach, is eliminated by pivot q alone. Returns the largest
+    |a_rp| and |a_rq| after step p (the threshold tests of the two steps). Inlined into
+    :func:`lu_factor` (as are the helpers above: not inlined, the calls cost ~10 % there)."""
+    q = p + 1
+    pp, qq = p * w + k, q * w + k
+    lo_c, hi_c = q + k + 1, -1  # union of the U ranges of rows p, q right of column q
+    if ul > q:
+        lo_c, hi_c = max(uf, q + 1), ul
+    if ul_q > q:
+        lo_c, hi_c = min(lo_c, uf_q), max(hi_c, ul_q)
+    t0, t1 = 0, 0
+    if hi_c > q:
+        t0 = ((lo_c - q - 1) // PAD) * PAD  # columns q+1+t0 .. q+t1
+        t1 = ((hi_c - q + PAD - 1) // PAD) * PAD
+    m = t1 - t0
+    u1 = flat[pp + 2 + t0 : pp + 2 + t1]  # rows p and q are final: read in place
+    u2 = flat[qq + 1 + t0 : qq + 1 + t1]
+    a_pq = flat[pp + 1]
+    big_p, big_q = 0.0, 0.0
+    for r in range(q + 1, min(p + k, n - 1) + 1):
+        o = r * w + q - r + k  # flat index of A[r, q]; A[r, p] at o - 1
+        a1 = flat[o - 1]
+        a2 = flat[o]
+        if a1 == 0.0 and a2 == 0.0:
+            continue
+        l1 = a1 * inv_p
+        flat[o - 1] = l1
+        a2 = a2 - l1 * a_pq
+        big_p = max(big_p, abs(a1))
+        big_q = max(big_q, abs(a2))
+        l2 = a2 * inv_q
+        flat[o] = l2
+        if rhs is not None:
+            rhs[r] = (rhs[r] - l1 * bp) - l2 * bq
+        seg = flat[o + 1 + t0 : o + 1 + t1]
+        for t in range(m):
+            seg[t] = (seg[t] - l1 * u1[t]) - l2 * u2[t]
+    if q + k < n:  # the row that only pivot q reaches
+        big_q = max(big_q, _eliminate_row(flat, w, k, q, q + k, uf_q, ul_q, inv_q, bq, rhs))
+    return big_p, big_q
+
+
+@njit(cache=True, nogil=True)
 def lu_extents(band, k):
     """Nonzero extents of the rows of a band LU factor (or of any band), (3, n) int64.
 
@@ -124,14 +219,14 @@ def lu_extents(band, k):
     return extents
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _check_extents(extents, n):
     """Extents of the wrong shape would be read and written out of bounds (no check there)."""
     if extents.shape[0] != 3 or extents.shape[1] != n:
         raise ValueError("band LU extents must have shape (3, n), n the band's rows")
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def full_extents(n, k):
     """Extents (3, n) of the full band (:func:`lu_extents`; every row sweeps it all)."""
     extents = np.empty((3, n), dtype=np.int64)
@@ -140,7 +235,7 @@ def full_extents(n, k):
     return extents
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def _back_substitute(band, k, b, extents):
     n, w = band.shape
     flat = band.reshape(n * w)
@@ -156,7 +251,7 @@ def _back_substitute(band, k, b, extents):
     return b
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def lu_back_substitute(band, k, b, extents=None):
     """Solve U x = y in place (y from :func:`lu_factor` with ``rhs``); with ``extents``
     (:func:`lu_extents`) each row sweeps only its nonzero range, else the full band."""
@@ -166,7 +261,7 @@ def lu_back_substitute(band, k, b, extents=None):
     return _back_substitute(band, k, b, extents)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def _solve(band, k, b, extents):
     n, w = band.shape
     flat = band.reshape(n * w)
@@ -181,7 +276,7 @@ def _solve(band, k, b, extents):
     return _back_substitute(band, k, b, extents)  # U x = y
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def lu_solve(band, k, b, extents=None):
     """Solve (L U) x = b in place for one right-hand side b (n,); with ``extents``
     (:func:`lu_extents`) each row sweeps only its nonzero range, else the full band."""
@@ -191,7 +286,7 @@ def lu_solve(band, k, b, extents=None):
     return _solve(band, k, b, extents)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def _solve_transpose(band, k, b, extents):
     n, w = band.shape
     flat = band.reshape(n * w)
@@ -221,7 +316,7 @@ def _solve_transpose(band, k, b, extents):
     return b
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def lu_solve_transpose(band, k, b, extents=None):
     """Solve (L U)^T x = b in place for right-hand sides b (m, n) (one per row).
 
@@ -237,7 +332,7 @@ def lu_solve_transpose(band, k, b, extents=None):
     return _solve_transpose(band, k, b, extents)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def _solve_rows(band, k, b, start, extents):
     n, w = band.shape
     flat = band.reshape(n * w)
@@ -270,7 +365,7 @@ def _solve_rows(band, k, b, start, extents):
     return b
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=True)
 def lu_solve_rows(band, k, b, start, extents=None):
     """Solve (L U) x = b in place for right-hand sides b (m, n), one per row.
 
@@ -283,7 +378,7 @@ def lu_solve_rows(band, k, b, start, extents=None):
     return _solve_rows(band, k, b, start, extents)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def to_gbtrf(band, k):
     """LAPACK gbtrf storage (n, 3k+1) in C order (its transpose is the Fortran array)."""
     n = band.shape[0]
