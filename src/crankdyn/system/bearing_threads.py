@@ -32,7 +32,9 @@ MAX_THREADS = 64
 
 @functools.lru_cache(maxsize=4)
 def _pool(workers: int) -> ThreadPoolExecutor:
-    """A process-wide pool of ``workers`` threads (created on first use, reused)."""
+    """A process-wide pool of ``workers`` threads (created on first use, reused); with the
+    calling thread, ``workers + 1`` evaluate side by side, each a round-robin share of the
+    bearing groups."""
     return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="crankdyn-bearing")
 
 
@@ -90,9 +92,11 @@ def evaluate_bearings(bearings: Sequence[Any], states: Sequence[tuple[np.ndarray
     if len(groups) < 2:
         return [brg.evaluate(z, zd, omega) for brg, (z, zd) in zip(bearings, states,
                                                                      strict=True)]
-    pool = _pool(min(int(threads), len(groups), MAX_THREADS))
-    futures = [pool.submit(_run, bearings, states, omega, group) for group in groups[1:]]
-    done = _run(bearings, states, omega, groups[0] + inline)   # this thread works too
+    workers = min(int(threads), len(groups), MAX_THREADS)
+    chunks = [[i for group in groups[c::workers] for i in group] for c in range(workers)]
+    pool = _pool(workers - 1)                     # this thread takes the first chunk
+    futures = [pool.submit(_run, bearings, states, omega, chunk) for chunk in chunks[1:]]
+    done = _run(bearings, states, omega, chunks[0] + inline)
     for fut in futures:
         done.extend(fut.result())
     done.sort(key=lambda item: item[0])
