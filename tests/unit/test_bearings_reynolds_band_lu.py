@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from band_cases import dense_to_band
 from numpy.testing import assert_allclose, assert_array_equal
 
 from crankdyn.bearings.reynolds import band_lu
@@ -45,13 +46,6 @@ def _banded(n: int, k: int, seed: int):
     return dense, rng.standard_normal(n)
 
 
-def _to_band(dense: np.ndarray, k: int) -> np.ndarray:
-    n = dense.shape[0]
-    band = np.zeros((n, 2 * k + 1 + band_lu.PAD))
-    for r in range(n):
-        lo, hi = max(r - k, 0), min(r + k, n - 1)
-        band[r, lo - r + k : hi - r + k + 1] = dense[r, lo : hi + 1]
-    return band
 
 
 def _reference(dense: np.ndarray, k: int, b: np.ndarray):
@@ -74,7 +68,7 @@ def _reference(dense: np.ndarray, k: int, b: np.ndarray):
 
 
 def _factor(dense: np.ndarray, k: int, b: np.ndarray):
-    band, y = _to_band(dense, k), b.copy()
+    band, y = dense_to_band(dense, k), b.copy()
     extents = np.full((3, dense.shape[0]), -7, dtype=np.int64)
     return band_lu.lu_factor(band, k, y, extents), band, y, extents
 
@@ -87,10 +81,10 @@ def test_pair_elimination_matches_one_pivot_at_a_time(n, k, seed):
     ref_status, ref, ref_y = _reference(dense, k, b)
     assert status == ref_status == -1
     scale = np.abs(dense).max()
-    assert_allclose(band, _to_band(ref, k), rtol=0, atol=RTOL * scale)
+    assert_allclose(band, dense_to_band(ref, k), rtol=0, atol=RTOL * scale)
     assert_allclose(y, ref_y, rtol=0, atol=RTOL * np.abs(b).max() * (1 + scale))
     assert_array_equal(extents, band_lu.lu_extents(band, k))
-    no_rhs = _to_band(dense, k)  # the fused substitution leaves the factor bit for bit
+    no_rhs = dense_to_band(dense, k)  # the fused substitution leaves the factor bit for bit
     assert band_lu.lu_factor(no_rhs, k) == -1
     assert_array_equal(no_rhs, band)
     x = band_lu.lu_back_substitute(band, k, y, extents)

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from band_cases import band_to_dense, dense_to_band
 from numpy.testing import assert_allclose, assert_array_equal
 from v6_film_cases import DT, GRID, OIL, V6, orbit_state
 
@@ -35,22 +36,8 @@ RTOL_LAPACK = 1e-12  # relative to max|x|: module docstring
 RTOL_FULL_BAND = 1e-14  # same sums over shorter ranges: module docstring
 
 
-def _to_band(dense: np.ndarray, k: int) -> np.ndarray:
-    n = dense.shape[0]
-    band = np.zeros((n, 2 * k + 1 + band_lu.PAD))
-    for r in range(n):
-        for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
-            band[r, c - r + k] = dense[r, c]
-    return band
 
 
-def _to_dense(band: np.ndarray, k: int) -> np.ndarray:
-    n = band.shape[0]
-    dense = np.zeros((n, n))
-    for r in range(n):
-        for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
-            dense[r, c] = band[r, c - r + k]
-    return dense
 
 
 def _random_dense(n: int = 160, k: int = 9, seed: int = 4):
@@ -139,7 +126,7 @@ def _check_solves(dense, lu, k, extents, b):
     _assert_close(trans, ref_t, RTOL_LAPACK)
     assert_array_equal(trans, band_lu.lu_solve_transpose(lu, k, b.copy()))
     # the fused forward substitution of lu_factor, then the trimmed back substitution
-    lu2, y, ext2 = _to_band(dense, k), b[0].copy(), np.empty_like(extents)
+    lu2, y, ext2 = dense_to_band(dense, k), b[0].copy(), np.empty_like(extents)
     assert band_lu.lu_factor(lu2, k, y, ext2) == -1
     assert_array_equal(ext2, extents)
     _assert_close(band_lu.lu_back_substitute(lu2, k, y, ext2), ref[0], RTOL_LAPACK)
@@ -149,7 +136,7 @@ def test_random_band_extents_are_conservative_and_solves_match_lapack():
     dense, k, dirichlet = _random_dense()
     n = dense.shape[0]
     assert np.linalg.cond(dense, 1) < 50.0  # premise of the tolerance
-    lu, extents = _factor(_to_band(dense, k), k)
+    lu, extents = _factor(dense_to_band(dense, k), k)
     _assert_conservative(lu, k, extents)
     assert_array_equal(extents, band_lu.lu_extents(lu, k))
     free = np.setdiff1d(np.arange(n - 1), dirichlet)
@@ -161,7 +148,7 @@ def test_random_band_extents_are_conservative_and_solves_match_lapack():
     # the dense LU without swaps (the matrix is column dominant) has the same factors
     p, lower, upper = sla.lu(dense)
     assert_array_equal(p, np.eye(n))
-    band_l, band_u = np.tril(_to_dense(lu, k), -1), np.triu(_to_dense(lu, k))
+    band_l, band_u = np.tril(band_to_dense(lu, k), -1), np.triu(band_to_dense(lu, k))
     assert_allclose(band_l, lower - np.eye(n), rtol=0, atol=1e-14 * np.abs(lower).max())
     assert_allclose(band_u, upper, rtol=0, atol=1e-14 * np.abs(upper).max())
     _check_solves(dense, lu, k, extents, _right_hand_sides(n, 6))
@@ -170,7 +157,7 @@ def test_random_band_extents_are_conservative_and_solves_match_lapack():
 def test_an_extent_one_entry_too_short_changes_the_solution():
     """The comparisons above would see a wrong extent: shorten one row's range by one."""
     dense, k, _ = _random_dense()
-    lu, extents = _factor(_to_band(dense, k), k)
+    lu, extents = _factor(dense_to_band(dense, k), k)
     b = _right_hand_sides(dense.shape[0], 1)[0] + 1.0
     ref = sla.lu_solve(sla.lu_factor(dense), b)
     rows = np.arange(dense.shape[0])
@@ -218,7 +205,7 @@ def test_v6_jfo_extents_are_conservative_and_solves_match_lapack(v6_jfo, case):
     assert_array_equal(extents, band_lu.lu_extents(lu, bm.k))
     rows = np.arange(bm.n)
     assert np.mean(extents[0] == rows) > 0.05  # rows with an empty L part (fill columns)
-    _check_solves(_to_dense(band, bm.k), lu, bm.k, extents, _right_hand_sides(bm.n, 4))
+    _check_solves(band_to_dense(band, bm.k), lu, bm.k, extents, _right_hand_sides(bm.n, 4))
 
 
 def test_jfo_factorisation_carries_the_extents_of_its_factor(v6_jfo):
@@ -228,7 +215,7 @@ def test_jfo_factorisation_carries_the_extents_of_its_factor(v6_jfo):
     assert base.kind == "lu" and base.extents is not None
     assert_array_equal(base.extents, band_lu.lu_extents(base.factor, bm.k))
     _assert_conservative(base.factor, bm.k, base.extents)
-    dense = _to_dense(kernels.assemble_jfo(*fields.assembly_args(cav)), bm.k)
+    dense = band_to_dense(kernels.assemble_jfo(*fields.assembly_args(cav)), bm.k)
     ref = np.linalg.solve(dense, rhs)
     _assert_close(u, ref, RTOL_LAPACK)
     rhs_in = rhs.copy()
@@ -246,7 +233,7 @@ def test_jfo_factorisation_carries_the_extents_of_its_factor(v6_jfo):
 
 def test_extents_of_the_wrong_shape_are_refused():
     dense, k, _ = _random_dense()
-    band, n = _to_band(dense, k), dense.shape[0]
+    band, n = dense_to_band(dense, k), dense.shape[0]
     with pytest.raises(ValueError, match=r"shape \(3, n\)"):
         band_lu.lu_factor(band.copy(), k, None, np.zeros((2, n), dtype=np.int64))
     lu, extents = _factor(band, k)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from band_cases import dense_to_band
 from numba import njit
 from numpy.testing import assert_allclose, assert_array_equal
 from v6_film_cases import DT, OIL, V6, orbit_state
@@ -117,19 +118,11 @@ def test_solves_match_dense_lapack(factor):
     for q in range(b.shape[0]):
         _assert_solves(band_lu.lu_solve(lu, k, b[q].copy()), ref[q])
     # lu_factor with a right-hand side leaves y = L^-1 b for the back substitution
-    lu2, y = dense_band_copy(dense, k), b[-1].copy()
+    lu2, y = dense_to_band(dense, k), b[-1].copy()
     assert band_lu.lu_factor(lu2, k, y) < 0
     _assert_solves(band_lu.lu_back_substitute(lu2, k, y), ref[-1])
 
 
-def dense_band_copy(dense: np.ndarray, k: int) -> np.ndarray:
-    """Row-major band (n, 2k+1+PAD) of a dense banded matrix."""
-    n = dense.shape[0]
-    band = np.zeros((n, 2 * k + 1 + band_lu.PAD))
-    for r in range(n):
-        for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
-            band[r, c - r + k] = dense[r, c]
-    return band
 
 
 @pytest.mark.parametrize("n_points", [1, 2, 3, 12])
