@@ -3,9 +3,9 @@
 V6 (examples/v6_engine.toml), 4 Reynolds bearings (21 x 121 grid, JFO), 1 deg steps, one
 cycle from centred journals, one core. Prints JSON: wall times (model build, integration),
 the floor ``steps x bearings x t_factorisation`` (one banded Cholesky of a bearing's
-Reynolds matrix: (nz - 2) * ntheta unknowns, half-bandwidth 2 (nz - 2), LAPACK dpbtrf, as
-the bearing solver factorises), their ratio, Newton iterations per step, steps cut and
-Reynolds solves per step (counted: new entries of the bearing adapters' solve memo,
+Reynolds matrix: (nz - 2) * ntheta unknowns, half-bandwidth 2 (nz - 2), LAPACK dpbtrf on a
+Fortran-order array, the factorisation alone), their ratio, Newton iterations per step,
+steps cut and Reynolds solves per step (counted: new entries of the bearing adapters' solve memo,
 cut sub-steps included).
 
     python benchmarks/v6_cycle.py [--degrees 720] [--pressure-viscosity 0] [--cavitation jfo]
