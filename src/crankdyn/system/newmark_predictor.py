@@ -21,7 +21,7 @@ implicit) step, second order in ``h``; the Newton loop then corrects it to the t
 It costs one factorisation and no force evaluation (the residual evaluation of the start
 iterate replaces that of the Newmark predictor). Where the first Newton step from it
 increases the residual (an abrupt film event the secant cannot know), the step restarts
-from the Newmark predictor (:func:`crankdyn.system.newmark._one_step`): without that
+from the Newmark predictor (:func:`crankdyn.system.newmark_step.one_step`): without that
 fallback the V6 cut 13 steps over 360 deg instead of the baseline's 4.
 
 Measured on the V6 with 4 JFO 21x121 bearings (alpha -0.05, rtol 1e-8; scratch runs
