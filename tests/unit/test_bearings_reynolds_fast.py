@@ -24,7 +24,7 @@ import warnings
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C
+from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C, far_from_dominant
 
 from crankdyn.bearings import (
     GreenwoodTripp,
@@ -34,7 +34,6 @@ from crankdyn.bearings import (
 )
 from crankdyn.bearings.reynolds import band_lu, kernels
 from crankdyn.bearings.reynolds import cavitation as cav_models
-from crankdyn.bearings.reynolds.assemble import Coefficients
 from crankdyn.errors import BearingError, SolverError
 
 S0 = JournalState(ex=3.0e-6, ey=-1.9e-5, sx=5e-6, sy=-2e-6, vx=1.5e-3, vy=-2.5e-3,
@@ -148,13 +147,8 @@ def test_transient_and_steady_steps_use_the_no_pivot_lu():
 def test_far_from_dominant_fill_columns_fall_back_to_gbtrf_and_solve_exactly():
     # squeeze_r = -0.9 cb: a cavitated column's diagonal (cb + sr) is a tenth of its link,
     # the threshold test fails and LAPACK gbtrf (partial pivoting) factorises
-    solver = reynolds.Solver(JournalBearing(radius=0.03, length=0.02, clearance=C), OIL,
-                             grid=(5, 12), cavitation="jfo")
+    solver, coef = far_from_dominant((5, 12), east_upwind=True)
     bm, shape = solver.bands, (5, 12)
-    rng = np.random.default_rng(7)
-    coef = Coefficients(gb=1.0 + rng.random(shape), gz=1.0 + rng.random((4, 12)),
-                        cb=np.ones(shape), squeeze0=rng.random(shape) - 0.5,
-                        squeeze_r=np.full(shape, -0.9), east_upwind=True)
     cav0 = np.zeros(bm.n, dtype=bool)
     cav0[14:19] = True  # row i = 2, j = 2..6
     res = cav_models.jfo(coef, bm, np.zeros(shape), cav0, fixed_set=True)

@@ -18,11 +18,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.linalg import lapack
-from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C, orbit_state
+from v6_film_cases import DT, GRID, OIL, OMEGA, V6, far_from_dominant, orbit_state
 
-from crankdyn.bearings import JournalBearing, reynolds
+from crankdyn.bearings import reynolds
 from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
-from crankdyn.bearings.reynolds.assemble import Coefficients
 
 _orbit = orbit_state
 
@@ -163,13 +162,9 @@ def test_backward_error_detects_a_wrong_solution():
 
 def test_update_of_a_gbtrf_base_factorisation():
     # far-from-dominant fill columns (as test_bearings_reynolds_fast): LAPACK gbtrf base
-    solver = reynolds.Solver(JournalBearing(radius=0.03, length=0.02, clearance=C), OIL,
-                             grid=(7, 12), cavitation="jfo")
-    bm, shape = solver.bands, (7, 12)
     rng = np.random.default_rng(7)
-    coef = Coefficients(gb=1.0 + rng.random(shape), gz=1.0 + rng.random((6, 12)),
-                        cb=np.ones(shape), squeeze0=rng.random(shape) - 0.5,
-                        squeeze_r=np.full(shape, -0.9), east_upwind=False)
+    solver, coef = far_from_dominant((7, 12), east_upwind=False, rng=rng)
+    bm, shape = solver.bands, (7, 12)
     fields, rhs = _fields(coef, bm, np.zeros(shape))
     cav = np.zeros(shape, dtype=bool)
     cav[2, 2:7] = True

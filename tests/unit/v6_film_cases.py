@@ -43,3 +43,22 @@ def orbit_state(n: int, omega: float = OMEGA) -> JournalState:
     tilt = np.array([0.1, -0.05]) * C / L * math.cos(t)
     return JournalState(ex=x[0], ey=x[1], sx=tilt[0], sy=tilt[1], vx=v[0], vy=v[1],
                         omega_journal=omega)
+
+
+def far_from_dominant(grid: tuple[int, int], east_upwind: bool, rng=None):
+    """A plain bearing's JFO solver on a small ``grid`` and random coefficients whose fill
+    columns are far from diagonally dominant (``squeeze_r = -0.9 cb``: a cavitated column's
+    diagonal is a tenth of its link), so the no-pivot band LU refuses them and LAPACK gbtrf
+    factorises. ``rng`` draws the coefficients (default: seed 7). Returns (solver,
+    coefficients)."""
+    from crankdyn.bearings import reynolds
+    from crankdyn.bearings.reynolds.assemble import Coefficients
+
+    solver = reynolds.Solver(JournalBearing(radius=0.03, length=0.02, clearance=C), OIL,
+                             grid=grid, cavitation="jfo")
+    nz, nt = grid
+    rng = np.random.default_rng(7) if rng is None else rng
+    coef = Coefficients(gb=1.0 + rng.random(grid), gz=1.0 + rng.random((nz - 1, nt)),
+                        cb=np.ones(grid), squeeze0=rng.random(grid) - 0.5,
+                        squeeze_r=np.full(grid, -0.9), east_upwind=east_upwind)
+    return solver, coef

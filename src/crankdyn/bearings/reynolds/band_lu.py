@@ -200,22 +200,13 @@ def lu_extents(band, k):
 
     Row r has its nonzeros in columns ``extents[0, r] .. r-1`` (L part; ``extents[0, r]
     = r`` where it has none), r, and ``extents[1, r] .. extents[2, r]`` (U part; ``r + 1,
-    r`` where it has none): every other entry of the row is exactly zero."""
+    r`` where it has none): every other entry of the row is exactly zero. The scan of
+    each row is :func:`_u_range`'s, the one :func:`lu_factor` records."""
     n, w = band.shape
     flat = band.reshape(n * w)
     extents = np.empty((3, n), dtype=np.int64)
     for r in range(n):
-        at = r * w + k - r  # flat index of column c of row r: at + c
-        lo = max(r - k, 0)
-        while lo < r and flat[at + lo] == 0.0:
-            lo += 1
-        ul = min(r + k, n - 1)
-        while ul > r and flat[at + ul] == 0.0:
-            ul -= 1
-        uf = r + 1
-        while uf < ul and flat[at + uf] == 0.0:
-            uf += 1
-        extents[0, r], extents[1, r], extents[2, r] = lo, uf, ul
+        _u_range(flat, r * w + k, r, min(r + k, n - 1), extents, k)
     return extents
 
 
@@ -224,6 +215,15 @@ def _check_extents(extents, n):
     """Extents of the wrong shape would be read and written out of bounds (no check there)."""
     if extents.shape[0] != 3 or extents.shape[1] != n:
         raise ValueError("band LU extents must have shape (3, n), n the band's rows")
+
+
+@njit(cache=True, nogil=True)
+def _resolved(band, k, extents):
+    """``extents`` checked against the band, or the full band's where None."""
+    if extents is None:
+        return full_extents(band.shape[0], k)
+    _check_extents(extents, band.shape[0])
+    return extents
 
 
 @njit(cache=True, nogil=True)
@@ -255,10 +255,7 @@ def _back_substitute(band, k, b, extents):
 def lu_back_substitute(band, k, b, extents=None):
     """Solve U x = y in place (y from :func:`lu_factor` with ``rhs``); with ``extents``
     (:func:`lu_extents`) each row sweeps only its nonzero range, else the full band."""
-    if extents is None:
-        return _back_substitute(band, k, b, full_extents(band.shape[0], k))
-    _check_extents(extents, band.shape[0])
-    return _back_substitute(band, k, b, extents)
+    return _back_substitute(band, k, b, _resolved(band, k, extents))
 
 
 @njit(cache=True, nogil=True, fastmath=True)
@@ -280,10 +277,7 @@ def _solve(band, k, b, extents):
 def lu_solve(band, k, b, extents=None):
     """Solve (L U) x = b in place for one right-hand side b (n,); with ``extents``
     (:func:`lu_extents`) each row sweeps only its nonzero range, else the full band."""
-    if extents is None:
-        return _solve(band, k, b, full_extents(band.shape[0], k))
-    _check_extents(extents, band.shape[0])
-    return _solve(band, k, b, extents)
+    return _solve(band, k, b, _resolved(band, k, extents))
 
 
 @njit(cache=True, nogil=True, fastmath=True)
@@ -326,10 +320,7 @@ def lu_solve_transpose(band, k, b, extents=None):
     carry no axial links): its update is skipped, which leaves every result bit for bit as
     the full update would (x - a 0 = x); so are the entries outside each row's
     ``extents`` (:func:`lu_extents`; without them the full band is swept)."""
-    if extents is None:
-        return _solve_transpose(band, k, b, full_extents(band.shape[0], k))
-    _check_extents(extents, band.shape[0])
-    return _solve_transpose(band, k, b, extents)
+    return _solve_transpose(band, k, b, _resolved(band, k, extents))
 
 
 @njit(cache=True, nogil=True, fastmath=True)
@@ -372,10 +363,7 @@ def lu_solve_rows(band, k, b, start, extents=None):
     ``start[q]`` is the first nonzero of ``b[q]`` (the forward substitution begins there).
     All right-hand sides advance together, so each row of the factor is read once; with
     ``extents`` (:func:`lu_extents`) each row sweeps only its nonzero range."""
-    if extents is None:
-        return _solve_rows(band, k, b, start, full_extents(band.shape[0], k))
-    _check_extents(extents, band.shape[0])
-    return _solve_rows(band, k, b, start, extents)
+    return _solve_rows(band, k, b, start, _resolved(band, k, extents))
 
 
 @njit(cache=True, nogil=True)

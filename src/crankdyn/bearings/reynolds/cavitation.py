@@ -14,7 +14,7 @@
   (P on the full-film set, r elsewhere) makes it a piecewise-linear system solved by the
   semi-smooth Newton / active-set iteration: nodes with P < 0 cavitate, cavitated nodes with
   r < 0 (theta > 1) refill. The first iteration is one banded LU: without pivoting (numba,
-  :mod:`crankdyn.bearings.reynolds.kernels`) where every pivot passes a threshold test
+  :mod:`crankdyn.bearings.reynolds.band_lu`) where every pivot passes a threshold test
   (every transient step, whose fill columns are diagonally dominant), else LAPACK gbtrf.
   A set change replaces only the columns of the nodes that change, so a later iteration
   whose set differs from the factorised one at a few nodes is solved by a Woodbury update
