@@ -7,7 +7,8 @@ from numpy.testing import assert_allclose
 
 from crankdyn.errors import ConfigError, ReductionError
 from crankdyn.reduction import Basis, craig_bampton, guyan, ritz_vectors
-from crankdyn.reduction.base import check_dofs, factorize, factorize_indefinite
+from crankdyn.reduction.base import check_dofs
+from crankdyn.reduction.factorize import factorize, factorize_indefinite
 from crankdyn.reduction.kernels import BLOCK_WIDTH
 
 

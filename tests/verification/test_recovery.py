@@ -20,8 +20,8 @@ from numpy.testing import assert_allclose
 from crankdyn.errors import ConfigError, SolverError
 from crankdyn.fe import beam
 from crankdyn.reduction import reduce_structure
+from crankdyn.system.coupled_modes import coupled_frequencies
 from crankdyn.system.recovery import (
-    coupled_frequencies,
     fixed_to_rotating,
     probe_history,
     pulley_angular_vibration,

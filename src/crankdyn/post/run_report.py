@@ -49,6 +49,7 @@ def recovered_dataset(results: Results, model: Any) -> xr.Dataset:
     crankshaft and reduction the run built (``results.build``), or -- for results read from
     a file -- rebuilt from the model, which is deterministic."""
     from crankdyn.system import recovery
+    from crankdyn.system.coupled_modes import coupled_frequencies
 
     ds = results.dataset
     structure, reduced = _structure_and_reduction(results, model)
@@ -57,8 +58,8 @@ def recovered_dataset(results: Results, model: Any) -> xr.Dataset:
     parts = [
         recovery.probe_history(structure, reduced, q, angles, model.operating.speed),
         recovery.pulley_angular_vibration(structure, reduced, q, angles),
-        recovery.coupled_frequencies(reduced.mass, reduced.stiffness,  # dense or sparse
-                                     min(model.outputs.n_modes, q.shape[1])),
+        coupled_frequencies(reduced.mass, reduced.stiffness,  # dense or sparse
+                            min(model.outputs.n_modes, q.shape[1])),
     ]
     if model.outputs.stress_sections:
         parts.append(recovery.section_stresses(structure, reduced, q,

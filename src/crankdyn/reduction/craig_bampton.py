@@ -18,15 +18,14 @@ import scipy.sparse.linalg as spla
 from crankdyn.errors import ConfigError, ReductionError
 from crankdyn.reduction.base import (
     Basis,
-    Solver,
     check_dofs,
     check_gram,
     check_square_pair,
     complement,
-    factorize,
     submatrix,
     to_dense,
 )
+from crankdyn.reduction.factorize import Solver, factorize
 from crankdyn.reduction.guyan import constraint_modes
 
 #: Interiors up to this size are solved with dense LAPACK, larger ones with ARPACK.

@@ -11,15 +11,8 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-from crankdyn.reduction.base import (
-    Basis,
-    Solver,
-    check_dofs,
-    complement,
-    condense,
-    factorize,
-    submatrix,
-)
+from crankdyn.reduction.base import Basis, check_dofs, complement, condense, submatrix
+from crankdyn.reduction.factorize import Solver, factorize
 
 
 def guyan(K: Any, master: Any, *, M: Any = None) -> Basis:

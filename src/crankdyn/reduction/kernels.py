@@ -3,7 +3,7 @@ triangular sweeps over column blocks on up to :data:`MAX_THREADS` threads.
 
 SuperLU's own solve handles one right-hand side efficiently but many of them slowly (its
 multi-column path is 1.6–2.3x slower than a loop over columns, see
-:func:`crankdyn.reduction.base._columnwise`). The constraint modes of a substructure need
+:func:`crankdyn.reduction.factorize._columnwise`). The constraint modes of a substructure need
 hundreds of columns at once (``K_ii⁻¹ K_ia``), so here the factor ``Pr A Pc = L U``
 (``A = Prᵀ L U Pcᵀ``, scipy's convention) is swept once per block of columns: each nonzero of
 ``L`` and ``U`` then updates a whole row of the block (an axpy of the block width) instead of

@@ -12,7 +12,8 @@ import scipy.sparse as sp
 
 from crankdyn.errors import ConfigError
 from crankdyn.fe.structure import COMPONENTS, Structure
-from crankdyn.reduction.base import condense, factorize, submatrix
+from crankdyn.reduction.base import condense, submatrix
+from crankdyn.reduction.factorize import factorize
 from crankdyn.reduction.loads import bearing_points
 from crankdyn.reduction.ritz import restrained_ritz
 

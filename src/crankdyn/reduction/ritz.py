@@ -26,7 +26,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from crankdyn.errors import ConfigError, ReductionError
-from crankdyn.reduction.base import Basis, Solver, check_gram, check_square_pair, factorize
+from crankdyn.reduction.base import Basis, check_gram, check_square_pair
+from crankdyn.reduction.factorize import Solver, factorize
 
 #: A vector whose M-norm falls below this fraction of its norm before orthogonalisation is
 #: dependent on the previous ones and is deflated (dropped).

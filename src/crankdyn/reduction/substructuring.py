@@ -62,14 +62,8 @@ import scipy.sparse as sp
 
 from crankdyn.errors import ConfigError, ReductionError
 from crankdyn.fe.structure import Structure
-from crankdyn.reduction.base import (
-    check_gram,
-    complement,
-    condense,
-    factorize,
-    factorize_indefinite,
-    submatrix,
-)
+from crankdyn.reduction.base import check_gram, complement, condense, submatrix
+from crankdyn.reduction.factorize import factorize, factorize_indefinite
 from crankdyn.reduction.guyan import constraint_modes
 from crankdyn.reduction.level_one import (
     PLANE_TOL,

@@ -40,11 +40,12 @@ from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
 import xarray as xr
 
 from crankdyn.errors import ConfigError, SolverError
 
-__all__ = ["averaged_jacobians", "coupled_modes", "modes_from_matrices"]
+__all__ = ["averaged_jacobians", "coupled_frequencies", "coupled_modes", "modes_from_matrices"]
 
 #: Eigenvalues with ``|Im| <= OSCILLATORY_TOL |lambda|`` (damping ratio above 0.99995) count
 #: as real (overdamped / rigid): a repeated real eigenvalue of the massless rows splits in
@@ -230,3 +231,57 @@ def coupled_modes(system: Any, states: Iterable[tuple[float, np.ndarray, np.ndar
     ds.attrs["linearisation"] = (f"cycle-averaged dg/dx, dg/dx' over {count} converged "
                                  "states, rotating frame")
     return ds
+
+
+def coupled_frequencies(reduced_mass: Any, reduced_stiffness: Any, n: int,
+                        rigid_tolerance: float = 1e-8) -> xr.Dataset:
+    """Lowest ``n`` natural frequencies of ``K phi = omega^2 M phi`` (undamped).
+
+    Given the reduced crankshaft's own matrices (as ``crankdyn run`` does for
+    ``recovery.nc``) these are the free crankshaft's frequencies; the coupled crankshaft --
+    bearing -- block model, linearised about the cycle with film damping and massless block
+    rows, is :func:`coupled_modes` (stored in the Results).
+
+    ``K`` may be non-symmetric (linearised bearings); then the general eigenproblem is solved
+    and the frequency is ``Re sqrt(lambda) / 2 pi``. A mode is rigid when
+    ``|lambda| <= rigid_tolerance * max(diag K / diag M)``; its frequency is reported as 0.
+
+    Returns
+    -------
+    xarray.Dataset
+        dim ``mode`` (1..n): ``natural_frequency`` [Hz], ``rigid_mode`` (bool).
+
+    Raises ConfigError (bad shapes or ``n``) and SolverError (``M`` not positive definite,
+    or a clearly negative eigenvalue: an unstable model).
+    """
+    M, K = (np.asarray(A.toarray() if sp.issparse(A) else A, dtype=float)
+            for A in (reduced_mass, reduced_stiffness))
+    m = M.shape[0]
+    finite = np.isfinite(M).all() and np.isfinite(K).all()
+    if M.shape != (m, m) or K.shape != (m, m) or not finite:
+        raise ConfigError("outputs.n_modes", f"mass {M.shape} and stiffness {K.shape} must be "
+                          "finite, square and equal")
+    if int(n) != n or not 1 <= n <= m:
+        raise ConfigError("outputs.n_modes", f"must be an integer in [1, {m}], got {n!r}")
+    if np.any(np.diag(M) <= 0):
+        raise SolverError("coupled_frequencies: the mass matrix is not positive definite")
+    scale = float(np.max(np.abs(np.diag(K)) / np.diag(M))) or 1.0
+    try:
+        if np.allclose(K, K.T, rtol=0.0, atol=1e-10 * np.abs(K).max()):
+            lam = sla.eigh(0.5 * (K + K.T), 0.5 * (M + M.T), eigvals_only=True,
+                           subset_by_index=[0, int(n) - 1])
+        else:
+            lam = sla.eigvals(K, M)
+            lam = lam[np.argsort(np.abs(lam))][: int(n)]
+            if not np.all(np.isfinite(lam)):
+                raise SolverError("coupled_frequencies: infinite eigenvalue (singular mass)")
+    except np.linalg.LinAlgError as err:
+        raise SolverError(f"coupled_frequencies: {err}") from None
+    rigid = np.abs(lam) <= rigid_tolerance * scale
+    if np.any((np.real(lam) < 0) & ~rigid):
+        raise SolverError("coupled_frequencies: negative stiffness eigenvalue (unstable "
+                          f"model), lambda = {np.real(lam).min():.3e}")
+    freq = np.where(rigid, 0.0, np.real(np.sqrt(lam.astype(complex))) / (2.0 * np.pi))
+    return xr.Dataset({"natural_frequency": ("mode", freq, {"units": "Hz"}),
+                       "rigid_mode": ("mode", rigid)},
+                      coords={"mode": np.arange(1, int(n) + 1)})
