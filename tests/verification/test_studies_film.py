@@ -26,7 +26,7 @@ def _film_model(damping: float):
     return vary(cd.load(V6), {path: [value] for path, value in changes.items()})[0].model
 
 
-@pytest.mark.slow  # ~70 s: 2 film cases x 4 cycles at 4 deg
+@pytest.mark.slow  # ~40-70 s: 2 film cases x 4 cycles at 4 deg
 def test_film_circumferential_stiffness_settles_with_block_damping_and_lowers_load():
     model = _film_model(FAST_BLOCK_DAMPING)
     ds = run_study("circumferential-stiffness", model, fast=False)
@@ -51,3 +51,12 @@ def test_film_circumferential_stiffness_settles_with_block_damping_and_lowers_lo
     m_uniform, m_varying = (float(ds.max_moment.sel(axis="y").isel(case=k)) for k in (0, 1))
     assert m_uniform - m_varying < 2.0
     np.testing.assert_allclose(uniform, 22.93e3, rtol=0.05)  # regression: 6-cycle value
+    # Seed 000 Fig. 16: minimum films "around 5 um" for the bearings that are not heavily
+    # loaded (below 0.5 um for heavily loaded ones). Not reproduced by the example's
+    # estimated V6 (20 mm bearings, 65 bar peak pressure): over the uniform case's cycle
+    # 1.47 / 1.84 / 2.15 / 1.98 um at peak loads 20.3 / 23.0 / 22.4 / 23.0 kN. For scale, a
+    # short (Ocvirk) bearing of these dimensions carries a steady 22 kN at eccentricity
+    # ratio 0.87, i.e. 3.3 um. Asserted as a regression (10 %: the 4 deg step), so that a
+    # change of the model that reaches the seed's films shows up here.
+    min_film = ds.min_film.isel(case=0).min("angle").values
+    np.testing.assert_allclose(min_film, [1.47e-6, 1.84e-6, 2.15e-6, 1.98e-6], rtol=0.1)
