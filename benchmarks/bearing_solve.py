@@ -34,6 +34,7 @@ import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _shared import floor_band  # noqa: E402
 
 from crankdyn.bearings import (  # noqa: E402
     AxialGroove,
@@ -249,7 +250,7 @@ def _v6_single_state(repeat: int = 300) -> dict:
         "force_and_jacobian": _timed(lambda: solver.force_and_jacobian(st, prev, dt), repeat),
         "solve": _timed(lambda: solver.solve(st, prev, dt), repeat),
         "factorisation_floor_dpbtrf": _timed(_dpbtrf, repeat,
-                                             prepare=lambda: _floor_matrix((21, 121))),
+                                             prepare=lambda: floor_band((21, 121))),
     }
     try:
         held = _timed(lambda: solver.force_and_jacobian(st, prev, dt, guess=sol,
@@ -258,18 +259,6 @@ def _v6_single_state(repeat: int = 300) -> dict:
         held = None
     out["force_and_jacobian_fixed_set"] = held
     return out
-
-
-def _floor_matrix(grid: tuple[int, int]) -> np.ndarray:
-    """A Reynolds-sized SPD band (LAPACK lower storage, Fortran order: factorised in place,
-    no copy inside the timed call), the floor matrix of benchmarks/v6_cycle."""
-    nz, nt = grid
-    n, kd = (nz - 2) * nt, 2 * (nz - 2)
-    ab = np.zeros((kd + 1, n), order="F")
-    ab[0] = 4.0 + 1e-3
-    ab[1] = -1.0
-    ab[nz - 2] = -1.0
-    return ab
 
 
 def _dpbtrf(ab: np.ndarray) -> None:

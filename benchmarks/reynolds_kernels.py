@@ -12,8 +12,8 @@ lowest and the highest cavitated fraction met along a loaded 1-degree-step orbit
   ``lu_solve_transpose`` (4 right-hand sides, two zero on the first half), all with extents;
 - the peers: LAPACK ``dgbtrf`` (partial pivoting, the fallback; its Fortran-order input
   as :func:`cavitation._jfo_factor` passes it) on the same matrix and ``dpbtrf`` (banded
-  Cholesky) on the SPD stand-in that benchmarks/v6_cycle.py uses as its floor (same
-  construction, Fortran order: the factorisation alone, no f2py copy), with
+  Cholesky) on the SPD stand-in that benchmarks/v6_cycle.py uses as its floor
+  (``_shared.floor_band``, Fortran order: the factorisation alone, no f2py copy), with
   ``lu_factor``'s time as a ratio to each.
 
 The matrices are captured from :meth:`Solver.solve` itself (the factorisation entry
@@ -43,6 +43,7 @@ import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _shared import floor_band  # noqa: E402
 from scipy.linalg import lapack  # noqa: E402
 
 from crankdyn.bearings import (  # noqa: E402
@@ -135,18 +136,6 @@ def _restorer(*sources):
     return restore
 
 
-def spd_floor_band(grid: tuple[int, int]) -> np.ndarray:
-    """The SPD stand-in of benchmarks/v6_cycle.py (lower band storage for dpbtrf), in C
-    order as there: f2py copies it to Fortran order inside the call."""
-    nz, _ = grid
-    n, kd = (nz - 2) * grid[1], 2 * (nz - 2)
-    ab = np.zeros((kd + 1, n))
-    ab[0] = 4.0 + 1e-3
-    ab[1] = -1.0
-    ab[nz - 2] = -1.0 if nz - 2 <= kd else 0.0
-    return ab
-
-
 def kernel_calls(mat: dict, module) -> dict:
     """name -> (call, restore) for the kernels of ``module`` on one matrix."""
     band, rhs, k, n = mat["band"], mat["rhs"], mat["k"], mat["band"].shape[0]
@@ -155,7 +144,6 @@ def kernel_calls(mat: dict, module) -> dict:
     g = np.random.default_rng(1).standard_normal((4, n))
     g[2:, : n // 2] = 0.0
     start, ab = mat["start"], np.asfortranarray(band_lu.to_gbtrf(band, k).T)
-    spd = spd_floor_band(GRID)
     return {
         "lu_factor": (lambda a, b, e: module.lu_factor(a, k, b, e),
                       _restorer(band, rhs, ext)),
@@ -168,7 +156,7 @@ def kernel_calls(mat: dict, module) -> dict:
                                  _restorer(g)),
         "lapack_dgbtrf": (lambda a: lapack.dgbtrf(a, k, k, overwrite_ab=1), _restorer(ab)),
         "lapack_dpbtrf_floor": (lambda a: lapack.dpbtrf(a, lower=1, overwrite_ab=1),
-                                _restorer(np.asfortranarray(spd))),
+                                _restorer(floor_band(GRID))),
     }
 
 

@@ -29,42 +29,24 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _shared import counting_solves, floor_band  # noqa: E402
 from scipy.linalg import lapack  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def factorisation_time(grid: tuple[int, int], repeats: int = 50) -> float:
-    """Median time [s] of one banded Cholesky of a Reynolds-sized SPD matrix."""
-    nz, nt = grid
-    n, kd = (nz - 2) * nt, 2 * (nz - 2)
-    ab = np.zeros((kd + 1, n))
-    ab[0] = 4.0 + 1e-3
-    ab[1] = -1.0
-    ab[nz - 2] = -1.0 if nz - 2 <= kd else 0.0
+    """Median time [s] of one banded Cholesky of a Reynolds-sized SPD matrix
+    (:func:`_shared.floor_band`)."""
+    ab = floor_band(grid)
     times = []
     for _ in range(repeats):
-        work = np.asfortranarray(ab)   # LAPACK's order: factorised in place, no f2py copy
+        work = ab.copy(order="F")   # factorised in place
         t0 = time.perf_counter()
         _, info = lapack.dpbtrf(work, lower=1, overwrite_ab=1)
         times.append(time.perf_counter() - t0)
         assert info == 0
     return float(np.median(times))
-
-
-def _count_solves() -> list[int]:
-    """Count Reynolds solves: every new entry of a bearing adapter's solve memo is one."""
-    from crankdyn.system import bearing_models
-
-    count = [0]
-    put = bearing_models._SolveMemo.put
-
-    def counting_put(memo, key, hit):
-        count[0] += 1
-        return put(memo, key, hit)
-
-    bearing_models._SolveMemo.put = counting_put
-    return count
 
 
 def main() -> None:
@@ -118,17 +100,17 @@ def main() -> None:
         predictor=args.predictor or model.solver.predictor,
         local_film_steps=model.solver.local_film_steps and not args.no_local_steps)
     its, cuts, failed = [], 0, None
-    solves = _count_solves()
     x0 = system.initial_guess()
-    t1 = time.perf_counter()
-    try:
-        for st in integrate(system, 0.0, x0, np.zeros(system.n), info["step"] / system.omega,
-                            n_steps, opts):
-            its.append(st.iterations)
-            cuts += st.cuts
-    except SolverError as exc:
-        failed = {"message": str(exc), "angle": exc.angle, "bearing": exc.bearing}
-    t_run = time.perf_counter() - t1
+    with counting_solves() as solves:
+        t1 = time.perf_counter()
+        try:
+            for st in integrate(system, 0.0, x0, np.zeros(system.n),
+                                info["step"] / system.omega, n_steps, opts):
+                its.append(st.iterations)
+                cuts += st.cuts
+        except SolverError as exc:
+            failed = {"message": str(exc), "angle": exc.angle, "bearing": exc.bearing}
+        t_run = time.perf_counter() - t1
     t_fac = factorisation_time(grid)
     n_b = len(system.bearings)
     floor = n_steps * n_b * t_fac

@@ -34,6 +34,7 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _shared import counting_solves  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -50,7 +51,6 @@ def _model(step_deg: float):
 
 def run(step_deg: float, degrees: float, rtol: float) -> dict:
     """One run: timings and per-step film forces ``(steps, bearings, 2)`` and moments."""
-    from crankdyn.system import bearing_models
     from crankdyn.system.newmark import integrate
     from crankdyn.system.run import solver_options
     from crankdyn.system.simulate import build_system
@@ -59,15 +59,8 @@ def run(step_deg: float, degrees: float, rtol: float) -> dict:
     system, info = build_system(model)
     opts = dataclasses.replace(solver_options(model), alpha=-0.05, rtol=rtol, utol=10 * rtol)
     n_steps = round(degrees / step_deg)
-    count, put = [0], bearing_models._SolveMemo.put
-
-    def counting_put(memo, key, hit):
-        count[0] += 1
-        return put(memo, key, hit)
-
-    bearing_models._SolveMemo.put = counting_put
     forces, moments, its, wall = [], [], 0, 0.0
-    try:
+    with counting_solves() as count:
         t0 = time.perf_counter()
         for st in integrate(system, 0.0, system.initial_guess(), np.zeros(system.n),
                             info["step"] / system.omega, n_steps, opts):
@@ -77,8 +70,6 @@ def run(step_deg: float, degrees: float, rtol: float) -> dict:
             moments.append(snap.moment)
             its += st.iterations
             t0 = time.perf_counter()
-    finally:
-        bearing_models._SolveMemo.put = put
     return {"step_deg": step_deg, "newton_rtol": rtol, "wall_s": round(wall, 2),
             "newton_iterations_per_step": round(its / n_steps, 3),
             "bearing_solves_per_step": round(count[0] / n_steps, 2),

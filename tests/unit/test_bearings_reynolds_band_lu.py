@@ -46,8 +46,6 @@ def _banded(n: int, k: int, seed: int):
     return dense, rng.standard_normal(n)
 
 
-
-
 def _reference(dense: np.ndarray, k: int, b: np.ndarray):
     """Dense LU without pivoting, one pivot at a time, with the threshold test: (first
     failing step or -1, L + U - I, L^-1 b)."""

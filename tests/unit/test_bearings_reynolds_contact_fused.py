@@ -17,7 +17,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from v6_film_cases import CONTACT, DT, GRID, OIL, OMEGA, V6_CONTACT, C
 
 from crankdyn.bearings import (
     JournalState,
@@ -28,6 +27,7 @@ from crankdyn.bearings.film import film, film_rate
 from crankdyn.bearings.reynolds import film_kernels
 from crankdyn.bearings.reynolds.assemble import coefficients_from_film
 from crankdyn.errors import SolverError
+from v6_film_cases import CONTACT, DT, GRID, OIL, OMEGA, V6_CONTACT, C
 
 V6 = V6_CONTACT  # this file's bearing: with the example's contact model
 STATES = {

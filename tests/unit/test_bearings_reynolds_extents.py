@@ -27,17 +27,13 @@ import pytest
 import scipy.linalg as sla
 from band_cases import band_to_dense, dense_to_band
 from numpy.testing import assert_allclose, assert_array_equal
-from v6_film_cases import DT, GRID, OIL, V6, orbit_state
 
 from crankdyn.bearings import reynolds
-from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
+from crankdyn.bearings.reynolds import band_lu, cavitation, kernels
+from v6_film_cases import DT, GRID, OIL, V6, jfo_system, orbit_state
 
 RTOL_LAPACK = 1e-12  # relative to max|x|: module docstring
 RTOL_FULL_BAND = 1e-14  # same sums over shorter ranges: module docstring
-
-
-
-
 
 
 def _random_dense(n: int = 160, k: int = 9, seed: int = 4):
@@ -182,15 +178,7 @@ def v6_jfo():
     prev = solver.solve(orbit_state(0))
     out = []
     for step in (1, 2, 30):
-        _, _, coef = solver._film_state(orbit_state(step + 1), 1.0 - prev.fill, DT)
-        bm = solver.bands
-        res = cavitation.jfo(coef, bm, solver._p_fixed, prev.cavitated_nodes)
-        rhs_g, diag, _, cav_diag, cav_link, _, _ = kernels.jfo_setup(
-            coef.gb, coef.gz, coef.cb, coef.squeeze0, coef.squeeze_r, solver._p_fixed,
-            bm.fixed_grid, coef.east_upwind)
-        fields = lowrank.JfoFields(bm.position, bm.fixed_grid, coef.gb, coef.gz, diag,
-                                   cav_diag, cav_link, coef.east_upwind, bm.k, bm.n)
-        out.append((fields, kernels.grid_to_band(rhs_g, bm.position, bm.n), res.cav_grid, bm))
+        out.append(jfo_system(solver, orbit_state(step + 1), prev))
         prev = solver.solve(orbit_state(step), previous=prev, dt=DT)
     return out
 

@@ -24,7 +24,6 @@ import warnings
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C, far_from_dominant
 
 from crankdyn.bearings import (
     GreenwoodTripp,
@@ -35,6 +34,7 @@ from crankdyn.bearings import (
 from crankdyn.bearings.reynolds import band_lu, kernels
 from crankdyn.bearings.reynolds import cavitation as cav_models
 from crankdyn.errors import BearingError, SolverError
+from v6_film_cases import DT, GRID, OIL, OMEGA, V6, C, far_from_dominant
 
 S0 = JournalState(ex=3.0e-6, ey=-1.9e-5, sx=5e-6, sy=-2e-6, vx=1.5e-3, vy=-2.5e-3,
                   omega_journal=OMEGA)

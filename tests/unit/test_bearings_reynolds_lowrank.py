@@ -18,10 +18,20 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.linalg import lapack
-from v6_film_cases import DT, GRID, OIL, OMEGA, V6, far_from_dominant, orbit_state
 
 from crankdyn.bearings import reynolds
 from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
+from v6_film_cases import (
+    DT,
+    GRID,
+    OIL,
+    OMEGA,
+    V6,
+    far_from_dominant,
+    jfo_fields,
+    jfo_system,
+    orbit_state,
+)
 
 _orbit = orbit_state
 
@@ -31,18 +41,7 @@ def _system(omega: float = OMEGA):
     solver = reynolds.get_solver(V6, OIL, GRID, "jfo")
     prev = solver.solve(_orbit(0, omega))
     prev = solver.solve(_orbit(1, omega), previous=prev, dt=DT)
-    _, _, coef = solver._film_state(_orbit(2, omega), 1.0 - prev.fill, DT)
-    res = cavitation.jfo(coef, solver.bands, solver._p_fixed, prev.cavitated_nodes)
-    return (*_fields(coef, solver.bands, solver._p_fixed), res.cav_grid, solver.bands)
-
-
-def _fields(coef, bm, p_fixed):
-    rhs_g, diag, _, cav_diag, cav_link, _, _ = kernels.jfo_setup(
-        coef.gb, coef.gz, coef.cb, coef.squeeze0, coef.squeeze_r, p_fixed, bm.fixed_grid,
-        coef.east_upwind)
-    fields = lowrank.JfoFields(bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_diag,
-                               cav_link, coef.east_upwind, bm.k, bm.n)
-    return fields, kernels.grid_to_band(rhs_g, bm.position, bm.n)
+    return jfo_system(solver, _orbit(2, omega), prev)
 
 
 def _boundary_nodes(cav, fixed, count, seed=0):
@@ -165,7 +164,7 @@ def test_update_of_a_gbtrf_base_factorisation():
     rng = np.random.default_rng(7)
     solver, coef = far_from_dominant((7, 12), east_upwind=False, rng=rng)
     bm, shape = solver.bands, (7, 12)
-    fields, rhs = _fields(coef, bm, np.zeros(shape))
+    fields, rhs = jfo_fields(coef, bm, np.zeros(shape))
     cav = np.zeros(shape, dtype=bool)
     cav[2, 2:7] = True
     band = kernels.assemble_jfo(*fields.assembly_args(cav))

@@ -16,16 +16,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from band_cases import dense_to_band
+from band_cases import band_to_dense, dense_to_band
 from numba import njit
 from numpy.testing import assert_allclose, assert_array_equal
-from v6_film_cases import DT, OIL, V6, orbit_state
 
 from crankdyn.bearings import reynolds
-from crankdyn.bearings.reynolds import band_lu, cavitation, kernels, lowrank
+from crankdyn.bearings.reynolds import band_lu, kernels
 from crankdyn.block import stiffness
 from crankdyn.system.coupled import CoupledSystem
 from crankdyn.system.supports import LinearBearing, point_map
+from v6_film_cases import DT, OIL, V6, jfo_system, orbit_state
 
 RTOL = 1e-12  # module docstring
 _state = orbit_state
@@ -37,25 +37,15 @@ def factor():
     solver = reynolds.get_solver(V6, OIL, (21, 121), "jfo")
     prev = solver.solve(_state(0))
     prev = solver.solve(_state(1), previous=prev, dt=DT)
-    _, _, coef = solver._film_state(_state(2), 1.0 - prev.fill, DT)
-    bm = solver.bands
-    res = cavitation.jfo(coef, bm, solver._p_fixed, prev.cavitated_nodes)
-    _, diag, _, cav_diag, cav_link, _, _ = kernels.jfo_setup(
-        coef.gb, coef.gz, coef.cb, coef.squeeze0, coef.squeeze_r, solver._p_fixed,
-        bm.fixed_grid, coef.east_upwind)
-    fields = lowrank.JfoFields(bm.position, bm.fixed_grid, coef.gb, coef.gz, diag, cav_diag,
-                               cav_link, coef.east_upwind, bm.k, bm.n)
-    band = kernels.assemble_jfo(*fields.assembly_args(res.cav_grid))
+    fields, _, cav, bm = jfo_system(solver, _state(2), prev)
+    band = kernels.assemble_jfo(*fields.assembly_args(cav))
     k, n = bm.k, bm.n
-    dense = np.zeros((n, n))
-    for r in range(n):
-        for c in range(max(r - k, 0), min(r + k, n - 1) + 1):
-            dense[r, c] = band[r, c - r + k]
+    dense = band_to_dense(band, k)
     lu = band.copy()
     assert band_lu.lu_factor(lu, k) < 0  # the no-pivot LU accepts every pivot here
     lower = np.array([lu[r, c - r + k] for r in range(n) for c in range(max(r - k, 0), r)])
     assert np.mean(lower == 0.0) > 0.1  # exact-zero multipliers (23 % here: fill columns)
-    return dense, lu, k, res.cav_grid.sum()
+    return dense, lu, k, cav.sum()
 
 
 def _right_hand_sides(n: int, count: int) -> np.ndarray:
@@ -121,8 +111,6 @@ def test_solves_match_dense_lapack(factor):
     lu2, y = dense_to_band(dense, k), b[-1].copy()
     assert band_lu.lu_factor(lu2, k, y) < 0
     _assert_solves(band_lu.lu_back_substitute(lu2, k, y), ref[-1])
-
-
 
 
 @pytest.mark.parametrize("n_points", [1, 2, 3, 12])

@@ -9,36 +9,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from crankdyn.bearings import CircumferentialGroove, JournalBearing, JournalState, Oil, reynolds
+from crankdyn.bearings import reynolds
+from v6_film_cases import DT, OIL, OMEGA, V6, C, L, orbit_state
 
 # the V6 main bearing of examples/v6_engine.toml (coarser grid to keep the test fast)
-C, L = 25e-6, 0.02
-V6 = JournalBearing(
-    radius=0.03365,
-    length=L,
-    clearance=C,
-    grooves=(CircumferentialGroove(z=0.0, width=0.003, pressure=3e5, arc=(0.0, math.pi)),),
-)
-OIL = Oil(viscosity=0.008, pressure_viscosity=1.5e-8)
-OMEGA = 4500 * 2 * math.pi / 60
-DT = math.radians(1.0) / OMEGA  # 1 degree crank steps
 GRID = (13, 72)
-
-
-def _orbit(n: int) -> JournalState:
-    """A dynamically loaded journal: eccentricity 0.45..0.85, line of centres swinging."""
-    phase = OMEGA * n * DT
-
-    def pos(t):
-        eps = 0.65 + 0.2 * math.sin(3 * t)
-        ang = -0.5 * math.pi + 0.8 * math.sin(t)
-        return np.array([eps * C * math.cos(ang), eps * C * math.sin(ang)])
-
-    x = pos(phase)
-    v = (pos(phase + 1e-6) - pos(phase - 1e-6)) / 2e-6 * OMEGA
-    tilt = np.array([0.1, -0.05]) * C / L * math.cos(phase)
-    return JournalState(ex=x[0], ey=x[1], sx=tilt[0], sy=tilt[1], vx=v[0], vy=v[1],
-                        omega_journal=OMEGA)
+_orbit = orbit_state  # a dynamically loaded journal: eccentricity 0.45..0.85, line of
+#                       centres swinging
 
 
 def test_transient_jfo_jacobian_equals_central_differences_at_fixed_history():

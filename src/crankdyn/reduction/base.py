@@ -183,11 +183,8 @@ class Basis:
         self, M: Any, C: Any = None, K: Any = None
     ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None]:
         """Reduced ``(TᵀMT, TᵀCT, TᵀKT)`` (``None`` where the input is ``None``), symmetrised."""
-        Mr = None
-        if M is not None:
-            self._check_rows(M, "M")
-            Mr = gram(self.T, M)
-        return Mr, _maybe_gram(self.T, C, self), _maybe_gram(self.T, K, self)
+        return (_maybe_gram(self.T, M, self, "M"), _maybe_gram(self.T, C, self),
+                _maybe_gram(self.T, K, self))
 
     def project_load(self, F: Any) -> np.ndarray:
         """Reduced load ``Tᵀ F`` (``F`` is ``n_dof`` or ``n_dof x k``)."""
@@ -211,10 +208,10 @@ class Basis:
             raise ConfigError(name, f"has shape {A.shape}, expected ({self.n_dof}, {self.n_dof})")
 
 
-def _maybe_gram(T: Any, A: Any, basis: Basis) -> np.ndarray | None:
+def _maybe_gram(T: Any, A: Any, basis: Basis, name: str = "matrix") -> np.ndarray | None:
     if A is None:
         return None
-    basis._check_rows(A, "matrix")
+    basis._check_rows(A, name)
     return gram(T, A)
 
 

@@ -85,10 +85,7 @@ def evaluate_bearings(bearings: Sequence[Any], states: Sequence[tuple[np.ndarray
     list
         ``(force, d force / d z, d force / d z_dot)`` per bearing, in bearing order.
     """
-    if threads <= 1 or len(bearings) < 2:
-        return [brg.evaluate(z, zd, omega) for brg, (z, zd) in zip(bearings, states,
-                                                                     strict=True)]
-    groups, inline = _groups(bearings)
+    groups, inline = _groups(bearings) if threads > 1 and len(bearings) > 1 else ([], [])
     if len(groups) < 2:
         return [brg.evaluate(z, zd, omega) for brg, (z, zd) in zip(bearings, states,
                                                                      strict=True)]

@@ -306,7 +306,7 @@ class CoupledSystem:
         if oil:
             p, dpe, dpd, _ = self._oil(theta, e, ed)
         else:                                        # explicit part only: g, no Jacobians
-            p = dpe = dpd = np.zeros(e.shape)
+            p = np.zeros(e.shape)
         if self.block.rigid:                                          # eq. (29), e from (30)
             g = C @ qd + K @ q - f_ext - P.T @ p
             if not oil:

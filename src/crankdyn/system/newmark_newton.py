@@ -146,7 +146,8 @@ def local_corrections(residual, u: np.ndarray, res: tuple, groups: list[np.ndarr
                       c_v: np.ndarray, al: float):
     """Newton steps on the one massless group holding most of the residual, the rest of
     ``u`` fixed (a system whose forces memoise per group, e.g. per bearing, evaluates only
-    that group), while that group holds more than half the residual and it decreases.
+    that group), while that group holds at least :data:`LOCAL_SHARE` of ``||r||^2`` and the
+    residual decreases (at most :data:`LOCAL_STEPS` steps).
 
     Returns the iterate (``u`` itself where no step was taken) and its residual tuple.
     """
@@ -156,7 +157,8 @@ def local_corrections(residual, u: np.ndarray, res: tuple, groups: list[np.ndarr
         if not shares or max(shares) < LOCAL_SHARE * float(r @ r):
             break
         idx = groups[int(np.argmax(shares))]
-        J = (1.0 + al) * (Ku[np.ix_(idx, idx)] + Cv[np.ix_(idx, idx)] * c_v[idx][None, :])
+        block = np.ix_(idx, idx)        # massless rows: no c_a M term
+        J = newton_operator(0.0, 0.0, al, Ku[block], Cv[block], c_v[idx])
         du = np.zeros_like(u)
         try:
             du[idx] = np.linalg.solve(J, -r[idx])

@@ -137,6 +137,7 @@ def consistent_eccentricity(system: Any, x: np.ndarray, v: np.ndarray, t: float 
     r, J, res = rows(x)
     theta = system.theta0 + system.omega * t
     scale = np.linalg.norm(system.load_scale * np.asarray(system.load(theta))) + 1.0
+    failure = "start state: film eccentricities did not converge"
     for _ in range(max_iter):
         if res <= rtol * scale:
             return x, np.array(v, dtype=float)
@@ -153,15 +154,12 @@ def consistent_eccentricity(system: Any, x: np.ndarray, v: np.ndarray, t: float 
                 pass
             lam *= 0.5
         else:
-            if res <= STALL_TOLERANCE * scale:
-                return x, np.array(v, dtype=float)
-            raise SolverError("start state: no descent for the film eccentricities",
-                              angle=system.angle(t), residual=res / scale)
+            failure = "start state: no descent for the film eccentricities"
+            break
         x, r, J, res = trial, r1, J1, res1
-    if res <= STALL_TOLERANCE * scale:
+    if res <= STALL_TOLERANCE * scale:   # stalled near consistency: kept
         return x, np.array(v, dtype=float)
-    raise SolverError("start state: film eccentricities did not converge",
-                      angle=system.angle(t), residual=res / scale)
+    raise SolverError(failure, angle=system.angle(t), residual=res / scale)
 
 
 #: Largest edge eccentricity ratio of an admissible start (asperity contact carries > 1).

@@ -1,5 +1,6 @@
-"""The V6 main bearing of examples/v6_engine.toml and a dynamically loaded journal orbit,
-shared by the Reynolds unit tests (imported as a sibling module: not collected)."""
+"""The V6 main bearing of examples/v6_engine.toml, a dynamically loaded journal orbit and
+the JFO system of a transient step on it, shared by the Reynolds tests (importable from
+every test folder: pytest puts this one, the conftest's, on ``sys.path``; not collected)."""
 
 from __future__ import annotations
 
@@ -43,6 +44,30 @@ def orbit_state(n: int, omega: float = OMEGA) -> JournalState:
     tilt = np.array([0.1, -0.05]) * C / L * math.cos(t)
     return JournalState(ex=x[0], ey=x[1], sx=tilt[0], sy=tilt[1], vx=v[0], vy=v[1],
                         omega_journal=omega)
+
+
+def jfo_fields(coef, bands, p_fixed):
+    """The :class:`lowrank.JfoFields` of the FV coefficients ``coef`` on ``bands`` (a band
+    map) with the fixed pressures ``p_fixed``, and the JFO right-hand side in banded order."""
+    from crankdyn.bearings.reynolds import kernels, lowrank
+
+    rhs_g, diag, _, cav_diag, cav_link, _, _ = kernels.jfo_setup(
+        coef.gb, coef.gz, coef.cb, coef.squeeze0, coef.squeeze_r, p_fixed, bands.fixed_grid,
+        coef.east_upwind)
+    fields = lowrank.JfoFields(bands.position, bands.fixed_grid, coef.gb, coef.gz, diag,
+                               cav_diag, cav_link, coef.east_upwind, bands.k, bands.n)
+    return fields, kernels.grid_to_band(rhs_g, bands.position, bands.n)
+
+
+def jfo_system(solver, state: JournalState, previous):
+    """The JFO system of ``solver``'s transient step (``DT``) to ``state`` from the solution
+    ``previous``: ``(fields, rhs, cavitated, bands)`` -- :func:`jfo_fields`, the converged
+    cavitated set (nz, nt) and the band map."""
+    from crankdyn.bearings.reynolds import cavitation
+
+    _, _, coef = solver._film_state(state, 1.0 - previous.fill, DT)
+    res = cavitation.jfo(coef, solver.bands, solver._p_fixed, previous.cavitated_nodes)
+    return (*jfo_fields(coef, solver.bands, solver._p_fixed), res.cav_grid, solver.bands)
 
 
 def far_from_dominant(grid: tuple[int, int], east_upwind: bool, rng=None):
